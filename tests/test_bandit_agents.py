@@ -177,6 +177,27 @@ def test_thompson_inverts_each_arms_beta_posterior():
     assert agent.select(18, u).tolist() == [1, 0]
 
 
+@pytest.mark.parametrize(
+    ("cfg", "probs"),
+    [
+        (ThompsonConfig(), [0.6, 0.4]),
+        (ThompsonConfig(), [0.9] + [0.8] * 9),
+        (ThompsonConfig(prior_alpha=2.0, prior_beta=0.5), [0.5, 0.5, 0.45]),
+    ],
+    ids=["k2", "k10", "k3-prior"],
+)
+def test_thompson_screening_makes_the_choices_of_inverting_every_arm(cfg, probs):
+    # Step by step over a learning run, with posteriors from wide to narrow and close arms.
+    runs, K = 300, len(probs)
+    agent = make_agent(cfg, runs, K)
+    rng = np.random.default_rng(3)
+    for t in range(1500):
+        u = rng.random((runs, K + 1))
+        arm = agent.select(t, u)
+        np.testing.assert_array_equal(arm, agent.select_inverting_every_arm(t, u))
+        agent.update(arm, rng.random(runs) < np.asarray(probs)[arm])
+
+
 def test_unknown_agent_name_is_a_clear_error():
     class Unknown:
         name = "greedy"

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.special import betaincinv
+from scipy.special import betainc, betaincinv
 
 from lsq.bandits.config import (
     EpsilonGreedyConfig,
@@ -205,19 +205,56 @@ class QBandit:
 
 class Thompson(CountingAgent):
     """argmax_i theta_i, theta_i ~ Beta(prior_alpha + S_i, prior_beta + F_i), drawn by
-    inverting the Beta CDF at u[:, i]; u[:, K] breaks ties and picks untried arms."""
+    inverting the Beta CDF at u[:, i]; u[:, K] breaks ties and picks untried arms.
+
+    Inverting the CDF (scipy's ``betaincinv``) costs about five evaluations of the CDF
+    itself, so ``select`` inverts only where the argmax needs it: it draws theta_c of a
+    candidate arm c (the best posterior mean), and an arm j can beat it only if theta_j
+    >= theta_c, that is u_j >= F_j(theta_c).  Arms with u_j below F_j(theta_c) by more
+    than ``SCREEN`` (far beyond the inversion's error) lose for certain and are not
+    inverted; every other theta is computed exactly as before, so the choices are those
+    of inverting every arm (tests/test_bandit_agents.py checks it step by step).
+    """
+
+    SCREEN = 1e-9
 
     def __init__(self, cfg: ThompsonConfig, runs: int, arms: int):
         super().__init__(runs, arms)
         self.cfg = cfg
         self.uniforms_per_step = arms + 1
 
+    def posterior(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return the Beta posterior's parameters (a, b), each [runs, arms]."""
+        return self.cfg.prior_alpha + self.S, self.cfg.prior_beta + self.F
+
     def select(self, t: int, u: np.ndarray) -> np.ndarray:
         K = self.S.shape[1]
         if t < K:
             return try_untried(self.n, u[:, K])
-        theta = betaincinv(self.cfg.prior_alpha + self.S, self.cfg.prior_beta + self.F, u[:, :K])
+        a, b = self.posterior()
+        rows = np.arange(len(a))
+        c = np.argmax(a / (a + b), axis=1)
+        theta_c = betaincinv(a[rows, c], b[rows, c], u[rows, c])
+        other = np.ones(a.shape, dtype=bool)
+        other[rows, c] = False
+        u_other = u[:, :K][other]
+        # The other arms, run by run: F_j(theta_c), then theta_j only where u_j reaches it.
+        level = betainc(a[other], b[other], np.repeat(theta_c, K - 1))
+        maybe = u_other >= level - self.SCREEN
+        theta_other = np.full(u_other.shape, -np.inf)
+        theta_other[maybe] = betaincinv(a[other][maybe], b[other][maybe], u_other[maybe])
+        theta = np.empty(a.shape)
+        theta[rows, c] = theta_c
+        theta[other] = theta_other
         return argmax_random_tie(theta, u[:, K])
+
+    def select_inverting_every_arm(self, t: int, u: np.ndarray) -> np.ndarray:
+        """Return the choices of inverting every arm's CDF (the reference for ``select``)."""
+        K = self.S.shape[1]
+        if t < K:
+            return try_untried(self.n, u[:, K])
+        a, b = self.posterior()
+        return argmax_random_tie(betaincinv(a, b, u[:, :K]), u[:, K])
 
 
 def make_agent(cfg, runs: int, arms: int, *, gap: np.ndarray | None = None):
