@@ -2,13 +2,14 @@
 #   snakemake --cores 2                      (paper scale, the default)
 #   snakemake --cores 2 --config scale=smoke (smoke | quick | paper)
 # What runs is declared in config/config.yaml; how a trial runs in config/hydra/.
+import json
 from pathlib import Path
 
 import yaml
 
 from snakemake.utils import min_version, validate
 
-from lsq.plan import Plan
+from lsq.plan import BATCH_REGEX, NAME_REGEX, Plan
 
 min_version("9.0")
 
@@ -23,14 +24,17 @@ REPO = Path(workflow.basedir)
 # first), or the conda env's with --use-conda; lsq imports from the working directory.
 EXPERIMENTS = list(PLAN.experiments)
 
+# A chunk's directory is its problem, or batch-NNN for a job of several problems.
 CHUNK = "{experiment}/{problem}/{condition}/{chunk}"
 TRIAL = f"results/trials/{CHUNK}"
+NAME = NAME_REGEX
+BATCH = BATCH_REGEX
 
 
 wildcard_constraints:
-    experiment="[A-Za-z0-9][A-Za-z0-9_.+-]*",
-    problem="[A-Za-z0-9][A-Za-z0-9_.+-]*",
-    condition="[A-Za-z0-9][A-Za-z0-9_.+-]*",
+    experiment=NAME,
+    problem=NAME,
+    condition=NAME,
     chunk="chunk-[0-9]+",
 
 

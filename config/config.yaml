@@ -16,6 +16,7 @@ experiments:
     analysis: bandit
     seed: 20130101
     target: ls
+    batch: all  # one job per condition simulates every problem (see config/README.md)
     trial: [task=bandit]
     problems:
       p0.6-0.4: ["task.probs=[0.6,0.4]"]
@@ -35,7 +36,7 @@ experiments:
     scales:
       smoke: {trials: 24, chunk: 24, trial: [task.horizon=400, task.checkpoints=20]}
       quick: {trials: 200, chunk: 200, trial: [task.horizon=2000, task.checkpoints=50]}
-      paper: {trials: 1000, chunk: 500}
+      paper: {trials: 1000, chunk: 1000}
 
   bandit_grid:
     description: >-
@@ -44,6 +45,7 @@ experiments:
     analysis: bandit_grid
     seed: 20130102
     target: ls
+    batch: all
     trial: [task=bandit, task.horizon=1000, task.checkpoints=20]
     sweep:
       task.probs: [
@@ -74,6 +76,7 @@ experiments:
     analysis: bandit
     seed: 20130103
     target: ls
+    batch: all
     trial: [task=bandit, task.prior=uniform]
     problems:
       uniform-k2: [task.arms=2]
@@ -85,7 +88,7 @@ experiments:
     scales:
       smoke: {trials: 24, chunk: 24, trial: [task.horizon=400, task.checkpoints=20]}
       quick: {trials: 200, chunk: 200, trial: [task.horizon=2000, task.checkpoints=50]}
-      paper: {trials: 1000, chunk: 500}
+      paper: {trials: 1000, chunk: 1000}
 
   swing:
     description: >-

@@ -22,10 +22,14 @@ from typing import Any
 from lsq.validation import ConfigError
 
 # Names become directory names and Hydra override values: keep them to a safe alphabet.
-NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
+NAME_REGEX = r"[A-Za-z0-9][A-Za-z0-9_.+-]*"
+NAME_PATTERN = re.compile(f"^{NAME_REGEX}$")
 SCALES = ("smoke", "quick", "paper")
 # Keys the plan sets for every job; a problem or condition must not override them.
 RESERVED_KEYS = ("experiment", "problem", "condition", "seed", "trials", "output", "threads")
+# The directory of a job that simulates several problems together (``batch`` > 1).
+BATCH_REGEX = r"batch-[0-9]+"
+BATCH_PATTERN = re.compile(f"^{BATCH_REGEX}$")
 
 
 def check_name(kind: str, name: str) -> None:
@@ -34,6 +38,16 @@ def check_name(kind: str, name: str) -> None:
         raise ConfigError(
             f"{kind} name {name!r} is not allowed: use letters, digits and _ . + - "
             "(no spaces, no shell characters, no '..', not starting with a symbol)"
+        )
+
+
+def check_problem_name(where: str, name: str) -> None:
+    """Raise ConfigError unless ``name`` is a safe problem name, distinct from batch names."""
+    check_name(where, name)
+    if BATCH_PATTERN.match(name):
+        raise ConfigError(
+            f"{where} name {name!r} is not allowed: names batch-<digits> are the directories "
+            "of jobs that simulate several problems together"
         )
 
 
@@ -73,10 +87,15 @@ def sweep_points(sweep: dict[str, list]) -> dict[str, list[str]]:
 
 @dataclass(frozen=True)
 class Chunk:
-    """One job: trials ``first .. first+count-1`` of one condition on one problem."""
+    """One job: trials ``first .. first+count-1`` of one condition on one or more problems.
+
+    ``group`` names the job's directory: the problem's name when it simulates one, and
+    ``batch-NNN`` when it simulates several (an experiment's ``batch`` key).
+    """
 
     experiment: str
-    problem: str
+    problems: tuple[str, ...]
+    group: str
     condition: str
     index: int
     first: int
@@ -86,6 +105,11 @@ class Chunk:
     def name(self) -> str:
         """Return the chunk's file stem, e.g. ``chunk-003``."""
         return f"chunk-{self.index:03d}"
+
+    @property
+    def batched(self) -> bool:
+        """Return whether this job's directory is a batch of problems."""
+        return bool(BATCH_PATTERN.match(self.group))
 
 
 @dataclass
@@ -117,13 +141,19 @@ class Experiment:
         self.conditions = dict(self.spec["conditions"])
         for kind, named in (("problem", self.problems), ("condition", self.conditions)):
             for name, overrides in named.items():
-                check_name(f"{self.name}: {kind}", name)
+                check = check_problem_name if kind == "problem" else check_name
+                check(f"{self.name}: {kind}", name)
                 for override in overrides:
                     check_not_reserved(f"experiment {self.name!r}, {kind} {name!r}", override)
         for override in [*self.spec.get("trial", []), *self.size.get("trial", [])]:
             check_not_reserved(f"experiment {self.name!r}", override)
         if self.scale not in self.spec["scales"]:
             raise ConfigError(f"experiment {self.name!r} has no size for scale {self.scale!r}")
+        batch = self.spec.get("batch", 1)
+        if batch != "all" and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
+            raise ConfigError(
+                f"experiment {self.name!r}: batch={batch!r} must be a whole number >= 1 or 'all'"
+            )
         target = self.spec.get("target")
         if target is not None and target not in self.conditions:
             raise ConfigError(
@@ -146,15 +176,30 @@ class Experiment:
         """Return the number of trials simulated together in one job."""
         return int(self.size.get("chunk", self.n_trials))
 
+    @property
+    def batch(self) -> int:
+        """Return how many problems one job simulates together (the ``batch`` key)."""
+        batch = self.spec.get("batch", 1)
+        return len(self.problems) if batch == "all" else int(batch)
+
+    def problem_groups(self) -> dict[str, tuple[str, ...]]:
+        """Return the problems of each job directory: one each, or batches of ``batch``."""
+        names = list(self.problems)
+        if self.batch == 1:
+            return {name: (name,) for name in names}
+        starts = range(0, len(names), self.batch)
+        return {f"batch-{g:03d}": tuple(names[s : s + self.batch]) for g, s in enumerate(starts)}
+
     def chunks(self) -> list[Chunk]:
-        """Return every chunk of every (problem, condition)."""
+        """Return every job: each problem group x condition x range of trials."""
         n_chunks = math.ceil(self.n_trials / self.chunk_size)
         out = []
-        for problem, condition in itertools.product(self.problems, self.conditions):
+        groups = self.problem_groups()
+        for (group, problems), condition in itertools.product(groups.items(), self.conditions):
             for k in range(n_chunks):
                 first = k * self.chunk_size
                 count = min(self.chunk_size, self.n_trials - first)
-                out.append(Chunk(self.name, problem, condition, k, first, count))
+                out.append(Chunk(self.name, problems, group, condition, k, first, count))
         return out
 
     def overrides(self, problem: str, condition: str) -> list[str]:
@@ -226,27 +271,36 @@ class Plan:
         """Return every chunk of every experiment."""
         return [c for e in self.experiments.values() for c in e.chunks()]
 
-    def chunk(self, experiment: str, problem: str, condition: str, name: str) -> Chunk:
-        """Return the chunk with these names."""
+    def chunk(self, experiment: str, group: str, condition: str, name: str) -> Chunk:
+        """Return the chunk with these names (``group``: a problem, or ``batch-NNN``)."""
         for chunk in self.experiments[experiment].chunks():
-            if (chunk.problem, chunk.condition, chunk.name) == (problem, condition, name):
+            if (chunk.group, chunk.condition, chunk.name) == (group, condition, name):
                 return chunk
-        raise KeyError(f"no chunk {experiment}/{problem}/{condition}/{name} in the plan")
+        raise KeyError(f"no chunk {experiment}/{group}/{condition}/{name} in the plan")
 
-    def trial_overrides(self, chunk: Chunk) -> list[str]:
-        """Return the complete Hydra overrides of one chunk's job (without output)."""
+    def problem_overrides(self, chunk: Chunk) -> list[list[str]]:
+        """Return the complete Hydra overrides (without output) of each problem of a job."""
         experiment = self.experiments[chunk.experiment]
         return [
-            *experiment.overrides(chunk.problem, chunk.condition),
-            f"trials.first={chunk.first}",
-            f"trials.count={chunk.count}",
+            [
+                *experiment.overrides(problem, chunk.condition),
+                f"trials.first={chunk.first}",
+                f"trials.count={chunk.count}",
+            ]
+            for problem in chunk.problems
         ]
+
+    def trial_overrides(self, chunk: Chunk) -> list[str]:
+        """Return the complete Hydra overrides of a one-problem job (without output)."""
+        if chunk.batched:
+            raise ValueError(f"{chunk.group} of {chunk.experiment} simulates several problems")
+        return self.problem_overrides(chunk)[0]
 
     def trial_files(self, experiment: str, pattern: str) -> list[str]:
         """Return ``pattern`` formatted for every chunk of ``experiment``."""
         return [
             pattern.format(
-                experiment=c.experiment, problem=c.problem, condition=c.condition, chunk=c.name
+                experiment=c.experiment, problem=c.group, condition=c.condition, chunk=c.name
             )
             for c in self.experiments[experiment].chunks()
         ]

@@ -22,25 +22,31 @@ LABELS = ["experiment", "problem", "condition", "trial"]
 
 
 def resolved_configs(tables: list[str]) -> dict:
-    """Return {problem: {condition: {task, agent, seed}}} from the configs beside ``tables``."""
+    """Return {problem: {condition: {task, agent, seed}}} from the configs beside ``tables``.
+
+    A config file holds one YAML document per problem its chunk simulated (one, or a
+    batch's several: ``lsq.batch``).
+    """
     out: dict = {}
     for table in tables:
         path = config_path(table)
         try:
-            cfg = yaml.safe_load(path.read_text())
-            key, entry = (
-                (cfg["problem"], cfg["condition"]),
-                {
-                    "task": cfg["task"],
-                    "agent": cfg["agent"],
-                    "seed": cfg["seed"],
-                },
-            )
-        except (OSError, yaml.YAMLError, KeyError, TypeError) as error:
+            documents = [d for d in yaml.safe_load_all(path.read_text()) if d is not None]
+            if not documents:
+                raise ValueError("no config in it")
+            entries = [
+                (
+                    (cfg["problem"], cfg["condition"]),
+                    {"task": cfg["task"], "agent": cfg["agent"], "seed": cfg["seed"]},
+                )
+                for cfg in documents
+            ]
+        except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as error:
             raise io.ResultsFileError(f"{path}: unreadable trial config ({error})") from error
-        seen = out.setdefault(key[0], {}).setdefault(key[1], entry)
-        if seen != entry:
-            raise io.ResultsFileError(f"{path}: config differs from another chunk of {key}")
+        for key, entry in entries:
+            seen = out.setdefault(key[0], {}).setdefault(key[1], entry)
+            if seen != entry:
+                raise io.ResultsFileError(f"{path}: config differs from another chunk of {key}")
     return out
 
 

@@ -25,7 +25,8 @@ from lsq.validation import ConfigError
 
 log = logging.getLogger("lsq.trial")
 
-# The simulator of each task: a module exposing run_chunk(task, agent, seeds, trial_ids, ...).
+# The simulator of each task: a module exposing run_chunk(task, agent, seeds, trial_ids, ...)
+# and, where chunks can share one simulation, run_chunks([(task, agent, seeds, trial_ids)]).
 SIMULATORS = {"bandit": "lsq.bandits.simulate", "giant_swing": "lsq.td.learn"}
 
 LABELS = ("experiment", "problem", "condition")
@@ -38,14 +39,43 @@ def config_path(output: str | Path) -> Path:
 
 def run(cfg: DictConfig) -> pd.DataFrame:
     """Simulate the chunk described by the composed ``cfg``; return its labelled table."""
-    trial = lsq_config.to_trial(cfg)
+    return run_many([cfg])[0]
+
+
+def run_many(cfgs: list[DictConfig]) -> list[pd.DataFrame]:
+    """Simulate several chunks in one process; return their labelled tables, in order.
+
+    Chunks of one task go to its simulator's ``run_chunks`` where it has one (the bandit
+    simulator stacks chunks that can share one vectorised simulation); each chunk's
+    table is the same as when it runs alone.
+    """
+    trials = [lsq_config.to_trial(cfg) for cfg in cfgs]
+    tables: list[pd.DataFrame | None] = [None] * len(trials)
+    for name in dict.fromkeys(trial.task.name for trial in trials):
+        simulator = importlib.import_module(SIMULATORS[name])
+        mine = [i for i, trial in enumerate(trials) if trial.task.name == name]
+        items = [chunk_of(trials[i]) for i in mine]
+        kwargs = {"progress": trials[mine[0]].progress}
+        if name == "giant_swing":
+            kwargs["threads"] = trials[mine[0]].threads
+        if hasattr(simulator, "run_chunks"):
+            results = simulator.run_chunks(items, **kwargs)
+        else:
+            results = [simulator.run_chunk(*item, **kwargs) for item in items]
+        for i, table in zip(mine, results, strict=True):
+            tables[i] = labelled(table, trials[i])
+    return tables
+
+
+def chunk_of(trial) -> tuple:
+    """Return a simulator's arguments (task, agent, seeds, trial ids) for a trial config."""
     trial_ids = list(range(trial.trials.first, trial.trials.first + trial.trials.count))
     seeds = [seeding.trial_seed(trial.seed, i) for i in trial_ids]
-    simulator = importlib.import_module(SIMULATORS[trial.task.name])
-    kwargs = {"progress": trial.progress}
-    if trial.task.name == "giant_swing":
-        kwargs["threads"] = trial.threads
-    table = simulator.run_chunk(trial.task, trial.agent, seeds, trial_ids, **kwargs)
+    return trial.task, trial.agent, seeds, trial_ids
+
+
+def labelled(table: pd.DataFrame, trial) -> pd.DataFrame:
+    """Return ``table`` with the experiment, problem, condition and seed columns added."""
     for label in LABELS:
         table.insert(0, label, getattr(trial, label))
     table["seed"] = trial.seed
@@ -58,6 +88,25 @@ def save(cfg: DictConfig, table: pd.DataFrame) -> None:
     io.write_table(cfg.output, table)
 
 
+def exit_code(error: Exception, cfg: DictConfig) -> int | None:
+    """Log a failure the pipeline expects and return its exit status (None: re-raise).
+
+    2: an invalid config; 3: a diverged simulation, never recorded as a result.
+    """
+    if isinstance(error, ConfigError):
+        log.error("invalid config: %s", error)
+        return 2
+    # Matched by name: importing lsq.swing.engine here would load MuJoCo into every
+    # bandit job.
+    if type(error).__name__ == "SimulationDiverged":
+        log.error(
+            "experiment %s, problem %s, condition %s, seed %s: %s",
+            cfg.experiment, cfg.problem, cfg.condition, cfg.seed, error,
+        )  # fmt: skip
+        return 3
+    return None
+
+
 lsq_config.register()
 
 
@@ -67,20 +116,11 @@ def main(cfg: DictConfig) -> None:
     start = time.perf_counter()
     try:
         table = run(cfg)
-    except ConfigError as error:
-        log.error("invalid config: %s", error)
-        sys.exit(2)
-    except RuntimeError as error:
-        # Matched by name: importing lsq.swing.engine here would load MuJoCo into every
-        # bandit job.
-        if type(error).__name__ != "SimulationDiverged":
+    except (ConfigError, RuntimeError) as error:
+        code = exit_code(error, cfg)
+        if code is None:
             raise
-        # Nothing is written: a diverged trial is never recorded as a result.
-        log.error(
-            "experiment %s, problem %s, condition %s, seed %s: %s",
-            cfg.experiment, cfg.problem, cfg.condition, cfg.seed, error,
-        )  # fmt: skip
-        sys.exit(3)
+        sys.exit(code)  # nothing is written
     save(cfg, table)
     log.info("%d rows -> %s in %.1f s", len(table), cfg.output, time.perf_counter() - start)
 

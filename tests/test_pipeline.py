@@ -56,9 +56,12 @@ def test_resolved_config_is_saved_beside_every_trial_table(smoke_run):
     tables = sorted((smoke_run / "results/trials").rglob("*.parquet"))
     assert tables
     for table in tables:
-        config = yaml.safe_load(table.with_suffix(".yaml").read_text())
-        assert config["output"].endswith(table.name)
-        assert {"task", "agent", "seed", "trials"} <= set(config)
+        # one document per problem the job simulated (several for a batch job)
+        configs = list(yaml.safe_load_all(table.with_suffix(".yaml").read_text()))
+        assert {c["problem"] for c in configs} == set(pd.read_parquet(table)["problem"])
+        for config in configs:
+            assert config["output"].endswith(table.name)
+            assert {"task", "agent", "seed", "trials"} <= set(config)
 
 
 def test_report_judges_claim_one_from_the_data(smoke_run):

@@ -61,8 +61,9 @@ SMALL_CHUNKS = {"bandit": 16, "swing": 2}
 RESUME = ("--rerun-incomplete",)
 
 
-def small_config(chunks: dict[str, int] | None = None) -> dict:
-    """Return config/config.yaml cut down to two experiments, optionally re-chunked."""
+def small_config(chunks: dict[str, int] | None = None, *, batch: int | None = None) -> dict:
+    """Return config/config.yaml cut down to two experiments, optionally re-chunked and
+    with another ``batch`` (problems per job) for the bandit experiment."""
     config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     bandit, swing = (config["experiments"][e] for e in EXPERIMENTS)
     bandit["problems"] = {k: bandit["problems"][k] for k in ("p0.6-0.4", "p0.9-0.8")}
@@ -77,6 +78,8 @@ def small_config(chunks: dict[str, int] | None = None) -> dict:
     config["claims"] = claims
     for experiment, size in (chunks or {}).items():
         config["experiments"][experiment]["scales"]["smoke"]["chunk"] = size
+    if batch is not None:
+        bandit["batch"] = batch
     return config
 
 
@@ -120,11 +123,11 @@ def shared_workdir(tmp_path_factory, name: str, build) -> Path:
     return workdir
 
 
-def fresh_run(*args: str, chunks: dict[str, int] | None = None):
+def fresh_run(*args: str, chunks: dict[str, int] | None = None, batch: int | None = None):
     """Return a builder: write the small config, run Snakemake with ``args`` at smoke scale."""
 
     def build(workdir: Path) -> None:
-        write_config(workdir, small_config(chunks))
+        write_config(workdir, small_config(chunks, batch=batch))
         run_snakemake(workdir, *args, *SMOKE)
 
     return build
@@ -152,11 +155,12 @@ def serial(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def chunked(tmp_path_factory) -> Path:
-    """The same trials split into several chunks per condition, up to the statistics."""
+    """The same trials split into several chunks per condition, and the bandit problems
+    into one job each rather than one batch, up to the statistics."""
     return shared_workdir(
         tmp_path_factory,
         "chunked",
-        fresh_run("--cores", "2", *STATS_TARGETS, chunks=SMALL_CHUNKS),
+        fresh_run("--cores", "2", *STATS_TARGETS, chunks=SMALL_CHUNKS, batch=1),
     )
 
 
@@ -193,8 +197,11 @@ def test_one_and_two_cores_give_identical_results(repeat, serial):
     assert_same_results(repeat, serial)
 
 
-def test_chunk_size_does_not_change_results(clean, chunked):
-    # The chunked run really is split: several chunks per condition, an uneven last one.
+def test_chunk_size_and_batching_do_not_change_results(clean, chunked):
+    # The reference simulates the bandit problems of a condition in one batch job.
+    assert sorted(p.name for p in (clean / "results/trials/bandit").iterdir()) == ["batch-000"]
+    # The chunked run really is split: a job per problem, several chunks per condition,
+    # an uneven last one.
     bandit_ls = sorted((chunked / "results/trials/bandit/p0.6-0.4/ls").glob("*.parquet"))
     assert [p.name for p in bandit_ls] == ["chunk-000.parquet", "chunk-001.parquet"]
     assert pd.read_parquet(bandit_ls[-1])["trial"].unique().tolist() == list(range(16, 24))
@@ -273,7 +280,7 @@ def incomplete_files(workdir: Path) -> tuple[set[Path], str]:
 def test_interrupted_runs_resume(tmp_path, clean):
     """SIGINT, then SIGKILL of the whole group, then a rerun: complete, minimal, equal."""
     workdir = tmp_path / "faults"
-    config = small_config()
+    config = small_config(batch=1)  # a job per problem: enough jobs to stop between
     write_config(workdir, config)
     every = expected_chunks(config)
 
@@ -344,7 +351,7 @@ def test_merge_reads_only_the_planned_chunks(tmp_path, repeat):
     chunks = sorted((repeat / "results/trials/bandit").rglob("chunk-*.parquet"))
     work = tmp_path / "trials"
     shutil.copytree(repeat / "results/trials/bandit", work)
-    (work / "p0.6-0.4/ls/.chunk-000.parquet.abcd.tmp").write_bytes(b"garbage")
+    (work / "batch-000/ls/.chunk-000.parquet.abcd.tmp").write_bytes(b"garbage")
     run = subprocess.run(
         [sys.executable, "-m", "lsq.tables", "--output", str(tmp_path / "t.parquet"),
          "--conditions", str(tmp_path / "c.yaml"),
@@ -365,7 +372,7 @@ def test_merge_reads_only_the_planned_chunks(tmp_path, repeat):
 def test_truncated_trial_table_fails_the_table_rule_naming_it(tmp_path, repeat):
     workdir = tmp_path / "damaged"
     shutil.copytree(repeat, workdir, symlinks=True)
-    chunk = workdir / "results/trials/bandit/p0.9-0.8/ucb1_tuned/chunk-000.parquet"
+    chunk = workdir / "results/trials/bandit/batch-000/ucb1_tuned/chunk-000.parquet"
     stat = chunk.stat()
     data = chunk.read_bytes()
     chunk.write_bytes(data[: len(data) // 2])
@@ -378,7 +385,7 @@ def test_truncated_trial_table_fails_the_table_rule_naming_it(tmp_path, repeat):
     assert result.returncode != 0
     assert "Error in rule table" in result.stdout + result.stderr
     log = (workdir / "results/logs/tables/bandit.log").read_text()
-    assert "results/trials/bandit/p0.9-0.8/ucb1_tuned/chunk-000.parquet" in log
+    assert "results/trials/bandit/batch-000/ucb1_tuned/chunk-000.parquet" in log
     assert "corrupt or truncated results file" in log
     assert chunk.stat().st_size == len(data) // 2  # the trial was not silently rerun
     assert not (workdir / "results/tables/bandit.parquet").exists()

@@ -82,12 +82,53 @@ def run_chunk(
 ) -> pd.DataFrame:
     """Return one row per (trial, checkpoint): trial, step, regret, accuracy, reward,
     p_best, gap, for ``agent`` (an agent config) on ``task``, one run per seed."""
-    if len(seeds) != len(trial_ids):
-        raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
-    runs, K, T = len(seeds), task.n_arms, task.horizon
-    task_rngs = [stream(seed, TASK) for seed in seeds]
-    agent_rngs = [stream(seed, AGENT) for seed in seeds]
-    p = arm_probabilities(task, task_rngs)
+    return run_chunks([(task, agent, seeds, trial_ids)], progress=progress)[0]
+
+
+def run_chunks(items: list[tuple], *, progress: bool = False) -> list[pd.DataFrame]:
+    """Return ``run_chunk(*item)`` for every item (task, agent, seeds, trial_ids), in order.
+
+    Chunks with the same agent config, number of arms, horizon and checkpoints differ only
+    in their arms' probabilities, so they are stacked into one vectorised simulation (a
+    problem axis); each run keeps its own streams, so every table equals its chunk's
+    simulated alone.
+    """
+    groups: dict[str, list[int]] = {}
+    for i, (task, agent, seeds, trial_ids) in enumerate(items):
+        if len(seeds) != len(trial_ids):
+            raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
+        groups.setdefault(repr((agent, task.n_arms, task.horizon, task.checkpoints)), []).append(i)
+    tables: list[pd.DataFrame | None] = [None] * len(items)
+    for members in groups.values():
+        task, agent = items[members[0]][:2]
+        p, task_rngs, agent_rngs, trial_ids, sizes = [], [], [], [], []
+        for i in members:
+            task_i, _, seeds, ids = items[i]
+            rngs = [stream(seed, TASK) for seed in seeds]
+            p.append(arm_probabilities(task_i, rngs))
+            task_rngs += rngs
+            agent_rngs += [stream(seed, AGENT) for seed in seeds]
+            trial_ids += list(ids)
+            sizes.append(len(ids))
+        table = simulate(task, agent, np.concatenate(p), task_rngs, agent_rngs, trial_ids, progress)
+        rows = np.cumsum([0, *sizes]) * task.checkpoints
+        for i, start, stop in zip(members, rows[:-1], rows[1:], strict=True):
+            tables[i] = table.iloc[start:stop].reset_index(drop=True)
+    return tables
+
+
+def simulate(
+    task: BanditTaskConfig,
+    agent,
+    p: np.ndarray,
+    task_rngs: list[np.random.Generator],
+    agent_rngs: list[np.random.Generator],
+    trial_ids: list[int],
+    progress: bool = False,
+) -> pd.DataFrame:
+    """Return the metrics table of runs with arm probabilities ``p`` [runs, arms], each
+    reading its rewards' uniforms from its TASK stream and the agent's from its AGENT one."""
+    runs, K, T = len(p), task.n_arms, task.horizon
     policy = make_agent(agent, runs, K, gap=best_and_gap(p)[1])
     m = policy.uniforms_per_step
     steps = checkpoint_steps(T, task.checkpoints)

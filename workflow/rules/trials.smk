@@ -1,4 +1,9 @@
-# One job per chunk of trials: `python -m lsq.trial` with the chunk's Hydra overrides.
+# One job per chunk of trials: `python -m lsq.trial` with the chunk's Hydra overrides, or,
+# for an experiment with `batch`, `python -m lsq.batch` for several problems at once.
+
+
+# A batch-NNN directory (never a problem's name: lsq.plan refuses those) is a batch job.
+ruleorder: trial_batch > trial
 
 
 rule trial:
@@ -19,6 +24,31 @@ rule trial:
     shell:
         "python -m lsq.trial {params.overrides:q} threads={threads} "
         "output={output.table:q} > {log:q} 2>&1"
+
+
+rule trial_batch:
+    output:
+        table=f"{TRIAL}.parquet",
+        config=f"{TRIAL}.yaml",
+    log:
+        f"results/logs/trials/{CHUNK}.log",
+    benchmark:
+        f"results/benchmarks/trials/{CHUNK}.tsv"
+    wildcard_constraints:
+        problem=BATCH,
+    conda:
+        "../envs/lsq.yaml"
+    threads: 1
+    params:
+        problems=lambda w: [
+            f"--problem={json.dumps(overrides)}"
+            for overrides in PLAN.problem_overrides(
+                PLAN.chunk(w.experiment, w.problem, w.condition, w.chunk)
+            )
+        ],
+    shell:
+        "python -m lsq.batch {params.problems:q} --threads {threads} "
+        "--output {output.table:q} > {log:q} 2>&1"
 
 
 rule table:

@@ -55,6 +55,9 @@ properties:
           type: object
           minProperties: 1
           additionalProperties: {type: array, minItems: 1}
+        batch:
+          description: problems simulated together in one job (a whole number, or all)
+          oneOf: [{type: integer, minimum: 1}, {const: all}]
         conditions:
           allOf: [{$ref: "#/$defs/named_overrides"}, {minProperties: 1}]
         scales:

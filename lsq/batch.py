@@ -1,0 +1,89 @@
+"""Simulate one chunk of trials of one condition on several problems, in one process.
+
+    python -m lsq.batch --output results/trials/bandit_grid/batch-000/ls/chunk-000.parquet \
+        --problem '["task=bandit", "task.probs=[0.15,0.05]", "agent=ls", ...]' \
+        --problem '["task=bandit", "task.probs=[0.25,0.05]", "agent=ls", ...]'
+
+Each ``--problem`` is a JSON list of the Hydra overrides that ``python -m lsq.trial``
+would take for that problem alone.  A job per problem costs about a second of start-up
+(Python, NumPy, pandas, Hydra) whatever its size; an experiment whose problems are small
+(the bandit grid: 45 problems of a few seconds each) sets ``batch`` in config.yaml and
+pays it once.  The bandit simulator also stacks the problems into one vectorised
+simulation.  The table holds every problem's rows, each exactly as ``lsq.trial`` would
+compute it alone; beside it, the resolved config of each problem, one YAML document each.
+Both files are written atomically; a failure writes neither.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+
+import pandas as pd
+import yaml
+from omegaconf import OmegaConf
+
+from lsq import config as lsq_config
+from lsq import io
+from lsq.trial import config_path, exit_code, run_many
+from lsq.validation import ConfigError
+
+log = logging.getLogger("lsq.batch")
+
+
+def parse_problem(text: str) -> list[str]:
+    """Return the override list of one ``--problem`` argument (a JSON list of strings)."""
+    try:
+        overrides = json.loads(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(f"not JSON: {error}") from error
+    if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
+        raise argparse.ArgumentTypeError(f"not a JSON list of override strings: {text!r}")
+    return overrides
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Command line: compose each problem's config, simulate them together, save."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", required=True, help="the table (Parquet) to write")
+    parser.add_argument("--problem", type=parse_problem, action="append", required=True)
+    parser.add_argument("--threads", type=int, default=1, help="simulation threads")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="[%(asctime)s][%(name)s] %(message)s")
+    start = time.perf_counter()
+
+    lsq_config.register()
+    cfgs = []
+    job = [f"threads={args.threads}", f"output={args.output}"]
+    with lsq_config.composer() as compose:
+        for overrides in args.problem:
+            try:
+                cfgs.append(compose([*overrides, *job]))
+            except Exception as error:  # Hydra's errors name the override
+                log.error("invalid config %s: %s", overrides, error)
+                sys.exit(2)
+    problems = [cfg.problem for cfg in cfgs]
+    if len(set(problems)) != len(problems):
+        log.error("a problem appears twice in one batch: %s", problems)
+        sys.exit(2)
+    log.info("%d problems: %s", len(cfgs), ", ".join(problems))
+    try:
+        tables = run_many(cfgs)
+    except (ConfigError, RuntimeError) as error:
+        code = exit_code(error, cfgs[0])
+        if code is None:
+            raise
+        log.error("(in the batch of problems %s)", ", ".join(problems))
+        sys.exit(code)  # nothing is written
+    documents = [OmegaConf.to_container(cfg, resolve=True) for cfg in cfgs]
+    io.write_text(config_path(args.output), yaml.safe_dump_all(documents, sort_keys=False))
+    table = pd.concat(tables, ignore_index=True)
+    io.write_table(args.output, table)
+    log.info("%d rows -> %s in %.1f s", len(table), args.output, time.perf_counter() - start)
+
+
+if __name__ == "__main__":
+    main()
