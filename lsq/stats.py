@@ -17,9 +17,16 @@ Bandit trials with the same index share their reward table across conditions (se
 :mod:`lsq.seeding`), so bandit comparisons are paired (Wilcoxon signed-rank).  The
 giant swing has no task randomness to share, so its comparisons are unpaired
 (Mann-Whitney U).
+
+The bootstrap's resampling is a matrix product (OpenBLAS), whose last bits depend on its
+thread count.  Snakemake runs this with one (``OPENBLAS_NUM_THREADS=1``, from the rule's
+``threads: 1``); to reproduce the CSVs byte for byte by hand, set it too (without it
+the intervals differ in the 16th digit).
 """
 
 from __future__ import annotations
+
+import functools
 
 import argparse
 import os
@@ -125,6 +132,23 @@ ANALYSES = {
 }
 
 
+@functools.lru_cache(maxsize=8)
+def resampling_weights(sizes: tuple[int, ...], samples: int, seed: int) -> tuple[np.ndarray, ...]:
+    """Return, per group size in ``sizes``, multinomial bootstrap weights [samples, n] / n.
+
+    Drawn from one Generator seeded with ``seed``, group after group, so the weights (and
+    every interval) are a deterministic function of the sizes.  Cached, read-only: drawing
+    them costs ~0.1 s for 1000 trials, far more than using them.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for n in sizes:
+        weights = rng.multinomial(n, np.full(n, 1.0 / n), size=samples) / n
+        weights.flags.writeable = False
+        out.append(weights)
+    return tuple(out)
+
+
 def bootstrap_mean_ci(
     values: np.ndarray, *, samples: int = BOOTSTRAP_SAMPLES, seed: int = BOOTSTRAP_SEED
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -140,8 +164,7 @@ def bootstrap_mean_ci(
     mean = values.mean(axis=0)
     if n < 2:
         return mean, mean.copy(), mean.copy()
-    rng = np.random.default_rng(seed)
-    weights = rng.multinomial(n, np.full(n, 1.0 / n), size=samples) / n
+    (weights,) = resampling_weights((n,), samples, seed)
     means = weights @ values
     low, high = np.quantile(means, [ALPHA / 2, 1 - ALPHA / 2], axis=0)
     return mean, low, high
@@ -183,10 +206,10 @@ def difference_ci(
         mean, low, high = bootstrap_mean_ci(target - other)
         return mean[0], low[0], high[0]
     # independent resamples of the two groups: the CI of the difference from both
-    rng = np.random.default_rng(BOOTSTRAP_SEED)
-    n_t, n_o = len(target), len(other)
-    t_means = rng.multinomial(n_t, np.full(n_t, 1 / n_t), BOOTSTRAP_SAMPLES) / n_t @ target
-    o_means = rng.multinomial(n_o, np.full(n_o, 1 / n_o), BOOTSTRAP_SAMPLES) / n_o @ other
+    t_weights, o_weights = resampling_weights(
+        (len(target), len(other)), BOOTSTRAP_SAMPLES, BOOTSTRAP_SEED
+    )
+    t_means, o_means = t_weights @ target, o_weights @ other
     low, high = np.quantile(t_means - o_means, [ALPHA / 2, 1 - ALPHA / 2])
     return float(target.mean() - other.mean()), float(low), float(high)
 
