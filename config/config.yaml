@@ -36,7 +36,7 @@ experiments:
     scales:
       smoke: {trials: 24, chunk: 24, trial: [task.horizon=400, task.checkpoints=20]}
       quick: {trials: 200, chunk: 200, trial: [task.horizon=2000, task.checkpoints=50]}
-      paper: {trials: 1000, chunk: 1000}
+      paper: {trials: 1000, chunk: 500}  # two jobs per condition: Thompson's take longest
 
   bandit_grid:
     description: >-
