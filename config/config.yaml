@@ -128,7 +128,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=3, task.episode_steps=200]
         problems: [alpha0.1_gamma0.9, alpha0.3_gamma0.8]
-      quick: {trials: 4, chunk: 4, trial: [task.episodes=30]}
+      quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
       paper: {trials: 10, chunk: 10}
 
   swing_bins:
@@ -149,7 +149,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=3, task.episode_steps=200]
         problems: [bar_angle_bins6, bar_angle_bins12]
-      quick: {trials: 4, chunk: 4, trial: [task.episodes=30]}
+      quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
       paper: {trials: 10, chunk: 10}
 
 # The paper's claims (METHODS.md section 4) and the experiments that judge them: the

@@ -26,9 +26,8 @@ the intervals differ in the 16th digit).
 
 from __future__ import annotations
 
-import functools
-
 import argparse
+import functools
 import os
 from collections.abc import Callable
 from dataclasses import dataclass

@@ -222,6 +222,9 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small versions of every check")
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument(
+        "--stability-seeds", type=int, default=100, help="seeds of criterion 1 (default 100)"
+    )
     parser.add_argument("--q-trials", type=int, default=20)
     parser.add_argument("--q-episodes", type=int, default=150)
     parser.add_argument("--skip-q", action="store_true", help="skip the Q-learning prototype")
@@ -243,7 +246,10 @@ def main(argv=None) -> None:
     small = args.quick
     print("config:", cfg)
     stability = check_stability(
-        cfg, trials=4 if small else 100, steps=500 if small else 10_000, threads=args.threads
+        cfg,
+        trials=4 if small else args.stability_seeds,
+        steps=500 if small else 10_000,
+        threads=args.threads,
     )
     print("1 stability:", stability)
     randomness = random_rotation_fraction(

@@ -35,7 +35,8 @@ rule calibration:
     conda:
         "../envs/lsq.yaml"
     params:
-        size="--quick" if PLAN.scale == "smoke" else "",
+        # smoke: small versions of every check; quick: criterion 1 on 20 seeds, not 100
+        size={"smoke": "--quick", "quick": "--stability-seeds 20"}.get(PLAN.scale, ""),
     shell:
         "python -m lsq.swing.calibrate {params.size} --skip-q --threads 1 "
         "--conditions {input:q} --json {output:q} > {log:q} 2>&1"
