@@ -136,6 +136,38 @@ def _describe(row: pd.Series) -> str:
     )
 
 
+def levelling(final: pd.DataFrame, conditions: list[str] | None = None) -> str:
+    """Return a sentence on whether each condition's learning curve had levelled off.
+
+    Read from the ``late_slope`` summary (lsq.stats): the mean per-trial slope of the
+    reward over the last quarter of episodes, with its 95% CI. Empty if it is missing.
+    """
+    rows = final[final["metric"] == "late_slope"].dropna(subset=["mean", "ci_low", "ci_high"])
+    if conditions is not None:
+        rows = rows[rows["condition"].isin(conditions)]
+    if rows.empty:
+        return ""
+    parts = []
+    for row in rows.itertuples():
+        state = (
+            "still rising"
+            if row.ci_low > 0
+            else "still falling"
+            if row.ci_high < 0
+            else "level (CI includes 0)"
+        )
+        where = "" if row.problem == "default" else f" on {row.problem}"
+        parts.append(
+            f"{row.condition}{where} {state}, {row.mean:+.3g} [{row.ci_low:.3g}, "
+            f"{row.ci_high:.3g}] per episode"
+        )
+    return (
+        "Has the learning curve levelled off? Slope of the reward over the last quarter "
+        "of episodes, mean and 95% CI over trials (not corrected for the number of "
+        "conditions): " + "; ".join(parts) + "."
+    )
+
+
 def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Judge 'target learns the giant swing faster than baseline'.
 
@@ -161,6 +193,10 @@ def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     else:
         verdict = FAILS
     summary = "; ".join(_describe(r) for r in (auc, final, first)) + "."
+    finals = [evidence[n].final for n in claim["experiments"] if n in evidence]
+    late = levelling(pd.concat(finals), [target, baseline]) if finals else ""
+    if late:
+        summary += " " + late
     return Verdict(verdict, summary, _rule(swing_learns_faster), pd.DataFrame([auc, final, first]))
 
 

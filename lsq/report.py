@@ -222,6 +222,9 @@ def build(args: argparse.Namespace) -> str:
                 if experiment.spec["analysis"] == "swing"
                 else None,
                 "final": html_table(stats["final"]),
+                "levelling": claims.levelling(stats["final"])
+                if experiment.spec["analysis"] in ("swing", "swing_sensitivity")
+                else "",
                 "tests": html_table(
                     stats["tests"],
                     [

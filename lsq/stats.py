@@ -103,7 +103,33 @@ def first_swing_episode(rows: pd.DataFrame) -> pd.Series:
     return swung.reindex(np.sort(rows["trial"].unique()), fill_value=censored).astype(float)
 
 
+def late_slope(column: str, fraction: float) -> Callable[[pd.DataFrame], pd.Series]:
+    """Return a summary: per trial, the least-squares slope of ``column`` against time
+    over the last ``fraction`` of the time points (at least two; NaN with fewer).
+
+    Whether a learning curve has levelled off: a mean slope whose CI lies above zero
+    means the condition was still improving when the run ended.
+    """
+
+    def compute(rows: pd.DataFrame) -> pd.Series:
+        time = "step" if "step" in rows else "episode"
+        times = np.sort(rows[time].unique())
+        trials = np.sort(rows["trial"].unique())
+        if len(times) < 2:
+            return pd.Series(np.nan, index=pd.Index(trials, name="trial"))
+        keep = times[-max(2, int(round(fraction * len(times)))) :]
+        wide = rows[rows[time].isin(keep)].pivot(index="trial", columns=time, values=column)
+        x = wide.columns.to_numpy(dtype=float)
+        y = wide.to_numpy(dtype=float)
+        x = x - x.mean()
+        slope = (y - y.mean(axis=1, keepdims=True)) @ x / (x @ x)
+        return pd.Series(slope, index=wide.index).reindex(trials)
+
+    return compute
+
+
 FINAL_FRACTION = 0.1  # the giant swing's "end of learning": the last 10% of episodes
+LATE_FRACTION = 0.25  # the last quarter of episodes, for the slope of the learning curve
 
 BANDIT_SUMMARIES = (
     Summary("regret", True, at_last("regret")),
@@ -116,6 +142,7 @@ SWING_SUMMARIES = (
     Summary("stagnant_fraction", True, learning_mean("stagnant")),
     Summary("swinging_at_end", False, at_last("swinging", FINAL_FRACTION), tested=False),
     Summary("q_change", True, learning_mean("q_change"), tested=False),
+    Summary("late_slope", False, late_slope("reward", LATE_FRACTION), tested=False),
 )
 ANALYSES = {
     "bandit": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "problem"),

@@ -193,3 +193,25 @@ def test_a_claim_against_several_baselines_is_judged_against_each():
     assert verdict.verdict == claims.PARTLY
     assert "Against q: replicates" in verdict.summary
     assert "Against q2: does not replicate" in verdict.summary
+
+
+def test_levelling_says_which_curves_were_still_rising():
+    from lsq.claims import levelling
+
+    final = pd.DataFrame(
+        {
+            "problem": ["default"] * 4,
+            "condition": ["a", "b", "c", "zz"],
+            "metric": ["late_slope"] * 3 + ["final_reward"],
+            "mean": [0.4, 0.01, -0.5, 9.0],
+            "ci_low": [0.2, -0.1, -0.9, 8.0],
+            "ci_high": [0.6, 0.1, -0.1, 10.0],
+        }
+    )
+    text = levelling(final)
+    assert "a still rising, +0.4 [0.2, 0.6]" in text
+    assert "b level (CI includes 0)" in text
+    assert "c still falling" in text
+    assert "zz" not in text  # not a slope
+    assert levelling(final, ["b"]).count("per episode") == 1
+    assert levelling(final[final["metric"] != "late_slope"]) == ""

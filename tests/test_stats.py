@@ -128,3 +128,23 @@ def test_results_files_get_the_usual_permissions(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_late_slope_is_the_least_squares_slope_over_the_last_episodes():
+    from lsq.stats import late_slope
+
+    episodes = np.arange(8)
+    rows = pd.DataFrame(
+        {
+            "trial": np.repeat([0, 1, 2], 8),
+            "episode": np.tile(episodes, 3),
+            # rising 3 per episode late only; flat; falling 1 per episode throughout
+            "reward": np.r_[
+                np.where(episodes < 4, 0.0, 3.0 * episodes), np.full(8, 5.0), -episodes
+            ],
+        }
+    )
+    slope = late_slope("reward", 0.5)(rows)  # episodes 4..7
+    np.testing.assert_allclose(slope.to_numpy(), [3.0, 0.0, -1.0])
+    assert slope.index.tolist() == [0, 1, 2]
+    assert late_slope("reward", 0.5)(rows[rows.episode == 0]).isna().all()  # one episode
