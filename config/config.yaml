@@ -106,7 +106,7 @@ experiments:
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       quick: {trials: 16, chunk: 16, trial: [task.episodes=40]}
-      paper: {trials: 100, chunk: 25}
+      paper: {trials: 100, chunk: 50}  # per-step overhead of the engine shared by 50 trials
 
   swing_sensitivity:
     description: >-

@@ -33,3 +33,22 @@ def test_quick_q_learning_check_runs():
     result = quick_q_learning_check(short, trials=3, episodes=2)
     assert len(result["rotated_fraction_by_episode"]) == 2
     assert 0.0 <= result["rotated_fraction"] <= 1.0
+
+
+def test_calibration_command_calibrates_the_task_of_the_given_overrides(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "calibration.json"
+    overrides = ["task=giant_swing", "agent=q_egreedy", "task.bar_damping=0.004"]
+    result = subprocess.run(
+        [sys.executable, "-m", "lsq.swing.calibrate", "--quick", "--skip-q", "--threads", "1",
+         "--overrides", json.dumps(overrides), "--json", str(out)],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "bar_damping=0.004" in result.stdout  # the printed config is the overridden one
+    numbers = json.loads(out.read_text())
+    assert set(numbers) == {"stability", "random_actions", "controller"}
+    assert numbers["stability"]["trials"] == 4

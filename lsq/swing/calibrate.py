@@ -229,20 +229,24 @@ def main(argv=None) -> None:
     parser.add_argument("--q-episodes", type=int, default=150)
     parser.add_argument("--skip-q", action="store_true", help="skip the Q-learning prototype")
     parser.add_argument(
-        "--conditions",
-        help="an experiment's resolved configs (results/tables/EXP.conditions.yaml): "
+        "--overrides",
+        help="a JSON list of a trial's Hydra overrides (as python -m lsq.trial takes them): "
         "calibrate its task instead of the defaults",
     )
     parser.add_argument("--json", help="also write criteria 1-3 to this JSON file")
     args = parser.parse_args(argv)
     cfg = GiantSwingTaskConfig()
-    if args.conditions:
-        import yaml
+    if args.overrides:
+        import json
 
-        with open(args.conditions) as handle:
-            by_problem = yaml.safe_load(handle)
-        first = next(iter(next(iter(by_problem.values())).values()))
-        cfg = GiantSwingTaskConfig(**first["task"])
+        from lsq import config as lsq_config
+
+        lsq_config.register()
+        with lsq_config.composer() as compose:
+            task = lsq_config.to_trial(compose(json.loads(args.overrides))).task
+        if not isinstance(task, GiantSwingTaskConfig):
+            parser.error(f"--overrides: task {task.name!r} is not the giant swing")
+        cfg = task
     small = args.quick
     print("config:", cfg)
     stability = check_stability(

@@ -24,8 +24,6 @@ rule stats:
 
 
 rule calibration:
-    input:
-        "results/tables/{experiment}.conditions.yaml",
     output:
         "results/calibration/{experiment}.json",
     log:
@@ -35,11 +33,15 @@ rule calibration:
     conda:
         "../envs/lsq.yaml"
     params:
+        # the task of the experiment's first (problem, condition): no trial needs to finish
+        overrides=lambda w: json.dumps(
+            PLAN.trial_overrides(PLAN.experiments[w.experiment].chunks()[0])
+        ),
         # smoke: small versions of every check; quick: criterion 1 on 20 seeds, not 100
         size={"smoke": "--quick", "quick": "--stability-seeds 20"}.get(PLAN.scale, ""),
     shell:
         "python -m lsq.swing.calibrate {params.size} --skip-q --threads 1 "
-        "--conditions {input:q} --json {output:q} > {log:q} 2>&1"
+        "--overrides {params.overrides:q} --json {output:q} > {log:q} 2>&1"
 
 
 rule trajectories:
