@@ -42,8 +42,11 @@ def choose(per_trial: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def resimulate(cfg: dict, trials: list[int], expected: pd.DataFrame) -> pd.DataFrame:
-    """Return the last episode's trajectories of ``trials`` (one chunk, in lockstep).
+def resimulate(
+    cfg: dict, trials: list[int], expected: pd.DataFrame, threads: int = 1
+) -> pd.DataFrame:
+    """Return the last episode's trajectories of ``trials`` (one chunk, in lockstep, on
+    ``threads`` threads: the trajectories do not depend on it).
 
     Raise ReproductionError unless every episode's reward equals ``expected``'s.
     """
@@ -54,7 +57,13 @@ def resimulate(cfg: dict, trials: list[int], expected: pd.DataFrame) -> pd.DataF
     last = trial_cfg.task.episodes - 1
     seeds = [seeding.trial_seed(cfg["seed"], t) for t in trials]
     result = learn.simulate(
-        trial_cfg.task, trial_cfg.agent, seeds, trials, record_trials=trials, record_episodes=[last]
+        trial_cfg.task,
+        trial_cfg.agent,
+        seeds,
+        trials,
+        threads=threads,
+        record_trials=trials,
+        record_episodes=[last],
     )
     again = result.episodes.sort_values(["trial", "episode"])["reward"].to_numpy()
     recorded = expected.sort_values(["trial", "episode"])["reward"].to_numpy()
@@ -76,6 +85,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--conditions", required=True)
     parser.add_argument("--trials", required=True)
     parser.add_argument("--output", required=True)
+    parser.add_argument("--threads", type=int, default=1, help="simulation threads")
     args = parser.parse_args(argv)
     table = io.read_table(args.table)
     with open(args.conditions) as handle:
@@ -91,7 +101,7 @@ def main(argv: list[str] | None = None) -> None:
             & (table["condition"] == condition)
             & table["trial"].isin(trials)
         ]
-        trajectories = resimulate(configs[problem][condition], trials, expected)
+        trajectories = resimulate(configs[problem][condition], trials, expected, args.threads)
         for row in roles.itertuples():
             frames.append(
                 trajectories[trajectories["trial"] == row.trial].assign(

@@ -57,9 +57,11 @@ rule trajectories:
         "results/benchmarks/trajectories/{experiment}.tsv"
     conda:
         "../envs/lsq.yaml"
+    # it runs at the DAG's end, when the other trials are done: its chunks are 2 trials
+    threads: 2
     shell:
         "python -m lsq.trajectories --table {input.table:q} --conditions {input.conditions:q} "
-        "--trials {input.trials:q} --output {output:q} > {log:q} 2>&1"
+        "--trials {input.trials:q} --threads {threads} --output {output:q} > {log:q} 2>&1"
 
 
 rule figures:

@@ -14,6 +14,7 @@ rule trial:
         f"results/logs/trials/{CHUNK}.log",
     benchmark:
         f"results/benchmarks/trials/{CHUNK}.tsv"
+    priority: trial_priority
     conda:
         "../envs/lsq.yaml"
     threads: 1
@@ -36,6 +37,7 @@ rule trial_batch:
         f"results/benchmarks/trials/{CHUNK}.tsv"
     wildcard_constraints:
         problem=BATCH,
+    priority: trial_priority
     conda:
         "../envs/lsq.yaml"
     threads: 1
