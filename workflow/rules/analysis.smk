@@ -13,6 +13,7 @@ rule stats:
         "results/logs/stats/{experiment}.log",
     benchmark:
         "results/benchmarks/stats/{experiment}.tsv"
+    priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     params:
@@ -55,13 +56,12 @@ rule trajectories:
         "results/logs/trajectories/{experiment}.log",
     benchmark:
         "results/benchmarks/trajectories/{experiment}.tsv"
+    priority: chain_priority
     conda:
         "../envs/lsq.yaml"
-    # it runs at the DAG's end, when the other trials are done: its chunks are 2 trials
-    threads: 2
     shell:
         "python -m lsq.trajectories --table {input.table:q} --conditions {input.conditions:q} "
-        "--trials {input.trials:q} --threads {threads} --output {output:q} > {log:q} 2>&1"
+        "--trials {input.trials:q} --output {output:q} > {log:q} 2>&1"
 
 
 rule figures:
@@ -81,6 +81,7 @@ rule figures:
         "results/logs/figures/{experiment}.log",
     benchmark:
         "results/benchmarks/figures/{experiment}.tsv"
+    priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     params:

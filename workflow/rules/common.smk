@@ -13,7 +13,8 @@ def swing_experiments():
     return [e for e in EXPERIMENTS if PLAN.analysis(e) == "swing"]
 
 
-def trial_priority(wildcards):
-    """Trials of the experiments whose results feed the longest chain of later jobs
-    (table, stats, trajectories re-simulation, figures) start first."""
+def chain_priority(wildcards):
+    """Jobs of the experiments with the longest chain after their trials (table, stats,
+    the trajectories' re-simulation, figures) run first, so the chain overlaps the other
+    experiments' trials instead of trailing them."""
     return 1 if PLAN.analysis(wildcards.experiment) == "swing" else 0

@@ -14,7 +14,7 @@ rule trial:
         f"results/logs/trials/{CHUNK}.log",
     benchmark:
         f"results/benchmarks/trials/{CHUNK}.tsv"
-    priority: trial_priority
+    priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     threads: 1
@@ -37,7 +37,7 @@ rule trial_batch:
         f"results/benchmarks/trials/{CHUNK}.tsv"
     wildcard_constraints:
         problem=BATCH,
-    priority: trial_priority
+    priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     threads: 1
@@ -64,6 +64,7 @@ rule table:
         "results/logs/tables/{experiment}.log",
     benchmark:
         "results/benchmarks/tables/{experiment}.tsv"
+    priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     shell:
