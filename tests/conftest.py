@@ -1,4 +1,5 @@
-"""Shared fixtures: the repository root and a Snakemake runner for end-to-end tests."""
+"""Shared fixtures: the repository root, the shipped config and its schema, and a
+Snakemake runner for end-to-end tests."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 REPO = Path(__file__).resolve().parent.parent
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
@@ -17,6 +19,18 @@ SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 def repo() -> Path:
     """Return the repository root."""
     return REPO
+
+
+@pytest.fixture(scope="session")
+def config(repo) -> dict:
+    """The shipped config/config.yaml (do not modify: tests copy it)."""
+    return yaml.safe_load((repo / "config" / "config.yaml").read_text())
+
+
+@pytest.fixture(scope="session")
+def schema(repo) -> dict:
+    """The JSON schema that config.yaml is validated against."""
+    return yaml.safe_load((repo / "workflow" / "schemas" / "config.schema.yaml").read_text())
 
 
 def snakemake_env() -> dict[str, str]:

@@ -19,16 +19,6 @@ from lsq.seeding import trial_seeds
 from lsq.validation import ConfigError
 
 
-@pytest.fixture(scope="module")
-def config(repo):
-    return yaml.safe_load((repo / "config" / "config.yaml").read_text())
-
-
-@pytest.fixture(scope="module")
-def schema(repo):
-    return yaml.safe_load((repo / "workflow" / "schemas" / "config.schema.yaml").read_text())
-
-
 def grid(config: dict, batch) -> dict:
     """Return a config of only the bandit grid experiment (45 problems), with ``batch``."""
     config = copy.deepcopy(config)

@@ -8,20 +8,9 @@ import sys
 
 import jsonschema
 import pytest
-import yaml
 
 from lsq.plan import Plan
 from lsq.validation import ConfigError
-
-
-@pytest.fixture(scope="module")
-def config(repo):
-    return yaml.safe_load((repo / "config" / "config.yaml").read_text())
-
-
-@pytest.fixture(scope="module")
-def schema(repo):
-    return yaml.safe_load((repo / "workflow" / "schemas" / "config.schema.yaml").read_text())
 
 
 def small(config: dict, condition: list[str], problem: list[str] | None = None) -> dict:
