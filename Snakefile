@@ -27,14 +27,12 @@ EXPERIMENTS = list(PLAN.experiments)
 # A chunk's directory is its problem, or batch-NNN for a job of several problems.
 CHUNK = "{experiment}/{problem}/{condition}/{chunk}"
 TRIAL = f"results/trials/{CHUNK}"
-NAME = NAME_REGEX
-BATCH = BATCH_REGEX
 
 
 wildcard_constraints:
-    experiment=NAME,
-    problem=NAME,
-    condition=NAME,
+    experiment=NAME_REGEX,
+    problem=NAME_REGEX,
+    condition=NAME_REGEX,
     chunk="chunk-[0-9]+",
 
 

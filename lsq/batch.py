@@ -28,7 +28,7 @@ from omegaconf import OmegaConf
 
 from lsq import config as lsq_config
 from lsq import io
-from lsq.trial import config_path, exit_code, run_many
+from lsq.trial import config_path, describe, exit_code, run_many
 from lsq.validation import ConfigError
 
 log = logging.getLogger("lsq.batch")
@@ -73,10 +73,9 @@ def main(argv: list[str] | None = None) -> None:
     try:
         tables = run_many(cfgs)
     except (ConfigError, RuntimeError) as error:
-        code = exit_code(error, cfgs[0])
+        code = exit_code(error, describe(cfgs))
         if code is None:
             raise
-        log.error("(in the batch of problems %s)", ", ".join(problems))
         sys.exit(code)  # nothing is written
     documents = [OmegaConf.to_container(cfg, resolve=True) for cfg in cfgs]
     io.write_text(config_path(args.output), yaml.safe_dump_all(documents, sort_keys=False))

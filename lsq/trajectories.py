@@ -42,11 +42,8 @@ def choose(per_trial: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def resimulate(
-    cfg: dict, trials: list[int], expected: pd.DataFrame, threads: int = 1
-) -> pd.DataFrame:
-    """Return the last episode's trajectories of ``trials`` (one chunk, in lockstep, on
-    ``threads`` threads: the trajectories do not depend on it).
+def resimulate(cfg: dict, trials: list[int], expected: pd.DataFrame) -> pd.DataFrame:
+    """Return the last episode's trajectories of ``trials`` (one chunk, in lockstep).
 
     Raise ReproductionError unless every episode's reward equals ``expected``'s.
     """
@@ -61,7 +58,6 @@ def resimulate(
         trial_cfg.agent,
         seeds,
         trials,
-        threads=threads,
         record_trials=trials,
         record_episodes=[last],
     )
@@ -85,7 +81,6 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--conditions", required=True)
     parser.add_argument("--trials", required=True)
     parser.add_argument("--output", required=True)
-    parser.add_argument("--threads", type=int, default=1, help="simulation threads")
     args = parser.parse_args(argv)
     table = io.read_table(args.table)
     with open(args.conditions) as handle:
@@ -101,7 +96,7 @@ def main(argv: list[str] | None = None) -> None:
             & (table["condition"] == condition)
             & table["trial"].isin(trials)
         ]
-        trajectories = resimulate(configs[problem][condition], trials, expected, args.threads)
+        trajectories = resimulate(configs[problem][condition], trials, expected)
         for row in roles.itertuples():
             frames.append(
                 trajectories[trajectories["trial"] == row.trial].assign(

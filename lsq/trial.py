@@ -88,21 +88,29 @@ def save(cfg: DictConfig, table: pd.DataFrame) -> None:
     io.write_table(cfg.output, table)
 
 
-def exit_code(error: Exception, cfg: DictConfig) -> int | None:
-    """Log a failure the pipeline expects and return its exit status (None: re-raise).
+def describe(cfgs: list[DictConfig]) -> str:
+    """Return which experiment, problem(s), condition and seed ``cfgs`` simulate."""
+    first = cfgs[0]
+    problems = ", ".join(str(cfg.problem) for cfg in cfgs)
+    return (
+        f"experiment {first.experiment}, problem{'s' if len(cfgs) > 1 else ''} {problems}, "
+        f"condition {first.condition}, seed {first.seed}"
+    )
+
+
+def exit_code(error: Exception, where: str) -> int | None:
+    """Log a failure the pipeline expects in the job ``where`` (see ``describe``) and
+    return its exit status (None: re-raise).
 
     2: an invalid config; 3: a diverged simulation, never recorded as a result.
     """
     if isinstance(error, ConfigError):
-        log.error("invalid config: %s", error)
+        log.error("invalid config (%s): %s", where, error)
         return 2
     # Matched by name: importing lsq.swing.engine here would load MuJoCo into every
     # bandit job.
     if type(error).__name__ == "SimulationDiverged":
-        log.error(
-            "experiment %s, problem %s, condition %s, seed %s: %s",
-            cfg.experiment, cfg.problem, cfg.condition, cfg.seed, error,
-        )  # fmt: skip
+        log.error("%s: %s", where, error)
         return 3
     return None
 
@@ -117,7 +125,7 @@ def main(cfg: DictConfig) -> None:
     try:
         table = run(cfg)
     except (ConfigError, RuntimeError) as error:
-        code = exit_code(error, cfg)
+        code = exit_code(error, describe([cfg]))
         if code is None:
             raise
         sys.exit(code)  # nothing is written

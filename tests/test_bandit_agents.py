@@ -4,8 +4,9 @@ import math
 
 import numpy as np
 import pytest
+from scipy.special import betaincinv
 
-from lsq.bandits.agents import argmax_random_tie, make_agent
+from lsq.bandits.agents import argmax_random_tie, make_agent, try_untried
 from lsq.bandits.config import (
     BanditTaskConfig,
     EpsilonGreedyConfig,
@@ -177,6 +178,15 @@ def test_thompson_inverts_each_arms_beta_posterior():
     assert agent.select(18, u).tolist() == [1, 0]
 
 
+def thompson_inverting_every_arm(agent, t, u):
+    """The reference for Thompson's screened ``select``: invert every arm's Beta CDF."""
+    K = agent.S.shape[1]
+    if t < K:
+        return try_untried(agent.n, u[:, K])
+    a, b = agent.posterior()
+    return argmax_random_tie(betaincinv(a, b, u[:, :K]), u[:, K])
+
+
 @pytest.mark.parametrize(
     ("cfg", "probs"),
     [
@@ -194,7 +204,7 @@ def test_thompson_screening_makes_the_choices_of_inverting_every_arm(cfg, probs)
     for t in range(1500):
         u = rng.random((runs, K + 1))
         arm = agent.select(t, u)
-        np.testing.assert_array_equal(arm, agent.select_inverting_every_arm(t, u))
+        np.testing.assert_array_equal(arm, thompson_inverting_every_arm(agent, t, u))
         agent.update(arm, rng.random(runs) < np.asarray(probs)[arm])
 
 

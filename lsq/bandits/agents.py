@@ -248,14 +248,6 @@ class Thompson(CountingAgent):
         theta[other] = theta_other
         return argmax_random_tie(theta, u[:, K])
 
-    def select_inverting_every_arm(self, t: int, u: np.ndarray) -> np.ndarray:
-        """Return the choices of inverting every arm's CDF (the reference for ``select``)."""
-        K = self.S.shape[1]
-        if t < K:
-            return try_untried(self.n, u[:, K])
-        a, b = self.posterior()
-        return argmax_random_tie(betaincinv(a, b, u[:, :K]), u[:, K])
-
 
 def make_agent(cfg, runs: int, arms: int, *, gap: np.ndarray | None = None):
     """Return the vectorised agent named by ``cfg.name`` for ``runs`` runs of ``arms`` arms.

@@ -36,7 +36,7 @@ rule trial_batch:
     benchmark:
         f"results/benchmarks/trials/{CHUNK}.tsv"
     wildcard_constraints:
-        problem=BATCH,
+        problem=BATCH_REGEX,
     priority: chain_priority
     conda:
         "../envs/lsq.yaml"

@@ -12,8 +12,9 @@
 
 executor: slurm
 
-# How many SLURM jobs may be queued or running at once.  The paper scale has about
-# 200 trial chunks; 100 keeps the queue short on shared clusters.
+# How many SLURM jobs may be queued or running at once.  The paper scale has 61 trial
+# jobs (21 of them batches of bandit problems); 100 keeps the queue short on shared
+# clusters.
 jobs: 100
 
 # Resources of every job unless set-resources below says otherwise.
@@ -36,14 +37,19 @@ default-resources:
   # constraint: "intel"
   # slurm_extra: "'--mail-type=FAIL'"
 
-# The heavy jobs are the trial chunks: one `python -m lsq.trial` each, one thread
-# (the rule's `threads: 1`).  A paper-scale giant-swing chunk (50 trials x 100
+# The heavy jobs are the trial chunks: one `python -m lsq.trial` each (rule trial), or
+# `python -m lsq.batch` for a batch of problems (rule trial_batch), one thread (the
+# rules' `threads: 1`).  A paper-scale giant-swing chunk (50 trials x 100
 # episodes x 1000 steps) is the longest job of the pipeline, minutes on one core of
 # the development machine (the whole paper-scale DAG is budgeted at 30 min on 2 cores);
 # smoke-scale chunks take seconds.  60 min leaves a wide margin on slower nodes while
 # staying short enough for backfill; raise it if a chunk ends in TIMEOUT.
 set-resources:
   trial:
+    runtime: 60
+    mem_mb: 4000
+    cpus_per_task: 1
+  trial_batch:  # paper scale: up to about 100 s and 250 MB on the development machine
     runtime: 60
     mem_mb: 4000
     cpus_per_task: 1
