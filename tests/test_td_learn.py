@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -10,8 +12,9 @@ from scipy import stats
 from lsq.seeding import trial_seeds
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import LockstepEngine, SimulationDiverged
+from lsq.td import learn
 from lsq.td.config import LSQConfig, QEpsilonGreedyConfig, QSoftmaxConfig, UCBQConfig
-from lsq.td.learn import run_chunk, simulate
+from lsq.td.learn import run_chunk, run_chunks, simulate
 
 TINY = GiantSwingTaskConfig(episode_steps=40, episodes=3, random_episodes=1)
 AGENTS = [QEpsilonGreedyConfig(), QSoftmaxConfig(), LSQConfig(), UCBQConfig()]
@@ -47,6 +50,38 @@ def test_a_trial_gives_the_same_rows_alone_or_in_a_chunk(agent):
     )
     # ... and the trials of a chunk do differ (each has its own streams).
     assert not np.allclose(chunk[chunk.trial == 0].reward, chunk[chunk.trial == 1].reward)
+
+
+def test_stacked_chunks_give_each_chunk_its_own_table(monkeypatch):
+    # Four chunks of a sensitivity grid (same task and agent, other alpha, gamma or
+    # epsilon; trial ids repeat across them), one of another agent and one of another
+    # task: the first four share one engine, and every table equals its chunk's alone.
+    base = QEpsilonGreedyConfig()
+    agents = [base, replace(base, alpha=0.3), replace(base, gamma=0.5), replace(base, epsilon=0.4)]
+    items = [(TINY, agent, trial_seeds(5, 0, 2), [0, 1]) for agent in agents]
+    items.append((TINY, LSQConfig(alpha=0.3), trial_seeds(5, 0, 2), [0, 1]))
+    items.append((replace(TINY, bar_angle_bins=6), base, trial_seeds(5, 2, 3), [2, 3, 4]))
+    engines = []
+    monkeypatch.setattr(
+        learn, "simulate", lambda *a, **k: engines.append(len(a[2])) or simulate(*a, **k)
+    )
+    stacked = run_chunks(items)
+    assert engines == [8, 2, 3]  # trials per engine
+    for item, table in zip(items, stacked, strict=True):
+        pd.testing.assert_frame_equal(table, run_chunk(*item))
+    # ... and the parameters do act: each of the grid's tables differs from the base one.
+    for table in stacked[1:4]:
+        assert not np.allclose(table.q_change, stacked[0].q_change)
+
+
+def test_one_agent_takes_per_trial_parameters_only():
+    items = [
+        (TINY, LSQConfig(), trial_seeds(5, 0, 1), [0]),
+        (TINY, LSQConfig(normalize="per_state"), trial_seeds(5, 1, 1), [1]),
+    ]
+    with pytest.raises(ValueError, match="may differ only in alpha, gamma, epsilon, tau"):
+        simulate(TINY, [items[0][1], items[1][1]], trial_seeds(5, 0, 2), [0, 1])
+    assert len(run_chunks(items)) == 2  # run_chunks keeps them apart instead
 
 
 def test_random_episodes_are_uniform_and_shared_by_all_agents():

@@ -15,6 +15,12 @@ They differ only in ``select``, how they choose an action in the current state:
 - ``UCBQ``: UCB1-Tuned's index on the same p, with the running variance of normalised
   TD targets.
 
+Stacking: an agent may be given one config per trial instead of one for all.  The
+trials may then differ in the numeric parameters ``PER_TRIAL`` (alpha, gamma, epsilon,
+tau; held as arrays [trials]) and must agree on everything else (``shared_options``), so
+one agent runs several problems of a sensitivity grid; each trial's numbers are the ones
+it gets alone, because every operation is elementwise over trials.
+
 Random numbers: each trial owns a Generator and every step consumes a fixed number of its
 uniforms (``uniforms_per_step``), drawn in blocks of steps, so a trial's choices do not
 depend on the chunk it runs in.  Ties between maxima (within ``TIE_TOLERANCE``, so two
@@ -25,6 +31,7 @@ those uniforms: the k-th tied action, k = floor(u * number tied).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import asdict
 
 import numpy as np
 
@@ -36,6 +43,35 @@ from lsq.td.config import QLearningConfig
 TIE_TOLERANCE = 1e-12
 # Steps of uniforms drawn per trial at a time; any value gives the same numbers.
 UNIFORM_BLOCK = 1024
+# The numeric parameters that may differ between the trials of one agent.
+PER_TRIAL = ("alpha", "gamma", "epsilon", "tau")
+
+
+def shared_options(cfg: QLearningConfig) -> tuple:
+    """Return what the trials of one agent must share: the config less ``PER_TRIAL``."""
+    return tuple((k, v) for k, v in asdict(cfg).items() if k not in PER_TRIAL)
+
+
+def per_trial_configs(
+    cfg: QLearningConfig | Sequence[QLearningConfig], n_trials: int
+) -> list[QLearningConfig]:
+    """Return one config per trial: ``cfg`` repeated, or ``cfg`` itself if a sequence.
+
+    Raises ValueError if the sequence is not ``n_trials`` long or its configs differ in
+    more than ``PER_TRIAL``.
+    """
+    if isinstance(cfg, QLearningConfig):
+        return [cfg] * n_trials
+    cfgs = list(cfg)
+    if len(cfgs) != n_trials:
+        raise ValueError(f"need one agent config per trial: {len(cfgs)} for {n_trials} trials")
+    options = {shared_options(c) for c in cfgs}
+    if len(options) > 1:
+        raise ValueError(
+            f"the trials of one agent may differ only in {', '.join(PER_TRIAL)}; "
+            f"got {sorted(map(dict, options), key=repr)}"
+        )
+    return cfgs
 
 
 class UniformBlocks:
@@ -86,7 +122,7 @@ class QLearningAgent:
 
     def __init__(
         self,
-        cfg: QLearningConfig,
+        cfg: QLearningConfig | Sequence[QLearningConfig],
         n_trials: int,
         n_states: int,
         n_actions: int,
@@ -98,15 +134,20 @@ class QLearningAgent:
         r_min, r_max = reward_bounds
         if not r_max > r_min:
             raise ValueError(f"reward_bounds must satisfy r_min < r_max, got {reward_bounds}")
-        self.cfg = cfg
-        self.alpha, self.gamma = cfg.alpha, cfg.gamma
-        self.harmonic = cfg.alpha_schedule == "harmonic"
+        self.cfgs = per_trial_configs(cfg, n_trials)
+        self.cfg = self.cfgs[0]  # the shared options
+        self.alpha, self.gamma = self.parameter("alpha"), self.parameter("gamma")
+        self.harmonic = self.cfg.alpha_schedule == "harmonic"
         self.Q = np.zeros((n_trials, n_states, n_actions))
         self.N = np.zeros((n_trials, n_states, n_actions))
         # Bounds of Q implied by the rewards: sum_k gamma^k r for r constant at r_min / r_max.
         self.Q_lo, self.Q_hi = r_min / (1 - self.gamma), r_max / (1 - self.gamma)
         self.trials = np.arange(n_trials)
         self.uniforms = UniformBlocks(rngs, self.uniforms_per_step, UNIFORM_BLOCK)
+
+    def parameter(self, name: str) -> np.ndarray:
+        """Return the numeric parameter ``name`` of every trial, shape [trials]."""
+        return np.array([getattr(c, name) for c in self.cfgs], dtype=np.float64)
 
     @property
     def n_actions(self) -> int:
@@ -141,7 +182,8 @@ class QLearningAgent:
 
     def normalized(self, Q_s: np.ndarray) -> np.ndarray:
         """Return p = clip((Q - Q_lo) / (Q_hi - Q_lo), 0, 1) with the reward-implied bounds."""
-        return np.clip((Q_s - self.Q_lo) / (self.Q_hi - self.Q_lo), 0.0, 1.0)
+        Q_lo, Q_hi = self.Q_lo[:, None], self.Q_hi[:, None]
+        return np.clip((Q_s - Q_lo) / (Q_hi - Q_lo), 0.0, 1.0)
 
 
 class QEpsilonGreedy(QLearningAgent):
@@ -149,15 +191,23 @@ class QEpsilonGreedy(QLearningAgent):
 
     uniforms_per_step = 2  # u[:, 0]: explore or not; u[:, 1]: which action (or which tie)
 
+    def __init__(self, cfg, n_trials, n_states, n_actions, reward_bounds, rngs):
+        super().__init__(cfg, n_trials, n_states, n_actions, reward_bounds, rngs)
+        self.epsilon = self.parameter("epsilon")
+
     def select(self, s, u):
-        Q_s, epsilon = self.Q[self.trials, s], self.cfg.epsilon
-        explore = u[:, 0] < epsilon
+        Q_s = self.Q[self.trials, s]
+        explore = u[:, 0] < self.epsilon
         random_action = np.minimum((u[:, 1] * self.n_actions).astype(np.int64), self.n_actions - 1)
         return np.where(explore, random_action, argmax_random_tie(Q_s, u[:, 1]))
 
 
 class QSoftmax(QLearningAgent):
     """Q-learning; action a with probability exp(Q[s,a]/tau) / sum_b exp(Q[s,b]/tau)."""
+
+    def __init__(self, cfg, n_trials, n_states, n_actions, reward_bounds, rngs):
+        super().__init__(cfg, n_trials, n_states, n_actions, reward_bounds, rngs)
+        self.tau = self.parameter("tau")[:, None]
 
     def select(self, s, u):
         cumulative = np.cumsum(self.probabilities(self.Q[self.trials, s]), axis=1)
@@ -168,7 +218,7 @@ class QSoftmax(QLearningAgent):
     def probabilities(self, Q_s: np.ndarray) -> np.ndarray:
         """Return the Boltzmann probabilities [trials, actions] of the Q rows ``Q_s``."""
         # Subtracting the row maximum leaves the probabilities unchanged and keeps exp <= 1.
-        weights = np.exp((Q_s - Q_s.max(axis=1, keepdims=True)) / self.cfg.tau)
+        weights = np.exp((Q_s - Q_s.max(axis=1, keepdims=True)) / self.tau)
         return weights / weights.sum(axis=1, keepdims=True)
 
 
@@ -245,14 +295,16 @@ AGENTS = {"q_egreedy": QEpsilonGreedy, "q_softmax": QSoftmax, "ls_q": LSQ, "ucb_
 
 
 def make_agent(
-    cfg: QLearningConfig,
+    cfg: QLearningConfig | Sequence[QLearningConfig],
     n_trials: int,
     n_states: int,
     n_actions: int,
     reward_bounds: tuple[float, float],
     rngs: Sequence[np.random.Generator],
 ) -> QLearningAgent:
-    """Return the agent named by ``cfg.name`` for ``n_trials`` trials, one Generator each."""
-    if cfg.name not in AGENTS:
-        raise ValueError(f"unknown agent {cfg.name!r}: expected one of {sorted(AGENTS)}")
-    return AGENTS[cfg.name](cfg, n_trials, n_states, n_actions, reward_bounds, rngs)
+    """Return the agent named by ``cfg.name`` for ``n_trials`` trials, one Generator each
+    (``cfg``: one config for all trials, or one per trial; see ``per_trial_configs``)."""
+    name = per_trial_configs(cfg, n_trials)[0].name
+    if name not in AGENTS:
+        raise ValueError(f"unknown agent {name!r}: expected one of {sorted(AGENTS)}")
+    return AGENTS[name](cfg, n_trials, n_states, n_actions, reward_bounds, rngs)

@@ -6,6 +6,12 @@ the robot acts uniformly at random and the agent learns from it; afterwards the 
 chooses.  The agent learns from every transition, the last of an episode included
 (bootstrapping from the state it reached: the episode ends by the clock, not by a goal).
 
+Stacking: ``run_chunks`` runs the chunks of one task config whose agents differ at most
+in numeric parameters (alpha, gamma, ...: ``lsq.td.agents.PER_TRIAL``) in one engine,
+each trial with its own parameters, so a sensitivity grid's problems share one
+simulation (fewer, larger MuJoCo rollouts and NumPy calls per step); each chunk's table
+equals the one it gets alone.
+
 Random numbers, per trial (``lsq.seeding``): the random episodes' actions come from the
 trial's TASK stream (the engine itself draws nothing: every episode starts hanging
 still), so every agent sees the same random episodes on the same trial; the agent's own
@@ -27,7 +33,7 @@ from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.domain import JOINTS
 from lsq.swing.engine import LockstepEngine, SimulationDiverged, state_offsets
 from lsq.swing.metrics import EpisodeAccumulator, EpisodeMetrics
-from lsq.td.agents import make_agent
+from lsq.td.agents import make_agent, shared_options
 from lsq.td.config import QLearningConfig
 
 # The engine clips every reward to [0, 1] (GIANT_SWING.md); LS-Q and UCB-Q normalise Q by
@@ -56,9 +62,39 @@ def run_chunk(
     return simulate(task, agent, seeds, trial_ids, threads=threads, progress=progress).episodes
 
 
+def run_chunks(
+    items: list[tuple], *, threads: int = 1, progress: bool = False
+) -> list[pd.DataFrame]:
+    """Return ``run_chunk(*item)`` for every item (task, agent, seeds, trial_ids), in order.
+
+    Items with equal task configs and agents that share their options (all but the
+    numeric parameters) run stacked in one engine, one agent config per trial.
+    """
+    groups: dict[str, list[int]] = {}
+    for i, (task, agent, seeds, trial_ids) in enumerate(items):
+        if len(seeds) != len(trial_ids):
+            raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
+        groups.setdefault(repr((task, shared_options(agent))), []).append(i)
+    tables: list[pd.DataFrame | None] = [None] * len(items)
+    for members in groups.values():
+        agents, seeds, trial_ids, sizes = [], [], [], []
+        for i in members:
+            _, agent, seeds_i, ids = items[i]
+            agents += [agent] * len(ids)
+            seeds += seeds_i
+            trial_ids += list(ids)
+            sizes.append(len(ids))
+        task = items[members[0]][0]
+        table = simulate(task, agents, seeds, trial_ids, threads=threads, progress=progress)
+        rows = np.cumsum([0, *sizes]) * task.episodes
+        for i, start, stop in zip(members, rows[:-1], rows[1:], strict=True):
+            tables[i] = table.episodes.iloc[start:stop].reset_index(drop=True)
+    return tables
+
+
 def simulate(
     task: GiantSwingTaskConfig,
-    agent: QLearningConfig,
+    agent: QLearningConfig | Sequence[QLearningConfig],
     seeds: list[np.random.SeedSequence],
     trial_ids: list[int],
     *,
@@ -70,16 +106,21 @@ def simulate(
     """Return the per-episode table and, for ``record_trials`` (global ids) x
     ``record_episodes`` (0-based), their step-by-step trajectories.
 
-    Table columns: trial, episode (0-based), random (a random-action episode), reward
-    (total in the episode), q_change (mean |delta Q[s,a]| per step), and the episode
-    metrics of ``lsq.swing.metrics`` (defined there): rotations (= forward_rotations +
-    backward_rotations), max_amplitude (rad, in [0, pi]), first_swing_step (-1 if none),
-    stagnant, loop_period, loop_match.  Trajectory columns: trial, episode, step (0 is the
-    reset state, action -1), time, state, action (the one that led to this row), reward,
-    bar_angle, bar_velocity, qpos_<joint>, qvel_<joint>.
+    ``agent``: one config for every trial, or one per trial (see ``lsq.td.agents``).
+    The table holds each trial's episodes in turn, trials in the order of ``trial_ids``
+    (which may repeat when chunks are stacked).  Table columns: trial, episode (0-based),
+    random (a random-action episode), reward (total in the episode), q_change (mean
+    |delta Q[s,a]| per step), and the episode metrics of ``lsq.swing.metrics`` (defined
+    there): rotations (= forward_rotations + backward_rotations), max_amplitude (rad, in
+    [0, pi]), first_swing_step (-1 if none), stagnant, loop_period, loop_match.
+    Trajectory columns: trial, episode, step (0 is the reset state, action -1), time,
+    state, action (the one that led to this row), reward, bar_angle, bar_velocity,
+    qpos_<joint>, qvel_<joint>.
     """
     if len(seeds) != len(trial_ids):
         raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
+    if record_trials and len(set(trial_ids)) < len(trial_ids):
+        raise ValueError("record_trials needs distinct trial ids (not stacked chunks)")
     unknown = sorted(set(record_trials) - set(trial_ids))
     if unknown:
         raise ValueError(f"record_trials {unknown} are not in this chunk's trials")
@@ -119,7 +160,9 @@ def simulate(
             rows.append(episode_row(metrics.result(), trial_ids, episode, random_episode))
         bar.close()
     episodes = pd.concat([pd.DataFrame(r) for r in rows], ignore_index=True)
-    episodes = episodes.sort_values(["trial", "episode"], kind="stable", ignore_index=True)
+    # Rows come episode by episode; reorder them trial by trial (by position, not id).
+    by_trial = np.arange(len(episodes)).reshape(task.episodes, n_trials).T.ravel()
+    episodes = episodes.iloc[by_trial].reset_index(drop=True)
     return ChunkResult(episodes, recorder.table())
 
 
