@@ -3,6 +3,7 @@
 #   snakemake --cores 2 --config scale=smoke (smoke | quick | paper)
 # What runs is declared in config/config.yaml; how a trial runs in config/hydra/.
 import json
+import shlex
 from pathlib import Path
 
 import yaml

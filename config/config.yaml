@@ -115,6 +115,8 @@ experiments:
     analysis: swing_sensitivity
     seed: 20130202
     target: ls_q
+    # three grid points per job, stacked in one engine (docs/performance.md)
+    batch: 3
     trial: [task=giant_swing, task.episodes=60]
     sweep:
       agent.alpha: [0.05, 0.1, 0.3]

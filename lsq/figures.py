@@ -375,14 +375,19 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--table", required=True)
     parser.add_argument("--stats", required=True)
     parser.add_argument("--conditions", required=True, help="resolved configs (YAML)")
-    parser.add_argument("--trajectories", help="recorded trajectories (swing only)")
+    parser.add_argument(
+        "--trajectories", nargs="+", help="recorded trajectories, one file or several (swing)"
+    )
     parser.add_argument("--outdir", required=True)
     args = parser.parse_args(argv)
     import yaml
 
     extra = {"conditions": yaml.safe_load(Path(args.conditions).read_text())}
     if args.analysis in NEEDS_TRAJECTORIES:
-        extra["trajectories"] = io.read_table(args.trajectories)
+        if not args.trajectories:
+            parser.error(f"--analysis {args.analysis} needs --trajectories")
+        frames = [io.read_table(path) for path in args.trajectories]
+        extra["trajectories"] = pd.concat(frames, ignore_index=True)
     outdir = Path(args.outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     FIGURES[args.analysis](io.read_table(args.table), read_stats(args.stats), outdir, extra)

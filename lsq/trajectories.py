@@ -2,12 +2,15 @@
 
     python -m lsq.trajectories --table results/tables/swing.parquet \
         --conditions results/tables/swing.conditions.yaml \
-        --trials results/stats/swing/trials.csv --output results/trajectories/swing.parquet
+        --trials results/stats/swing/trials.csv --condition ls_q \
+        --output results/trajectories/swing/ls_q.parquet
 
 A trial's numbers depend only on its config and seed (:mod:`lsq.seeding`), so running
 it again alone reproduces it exactly; this module checks that (the re-run's episode
 rewards must equal the table's) and records the last episode step by step.  Chosen
 per condition: the typical trial (median final reward) and the most stagnant trial.
+The pipeline runs one job per condition (``--condition``), so the re-simulations, which
+come last in the DAG, share the cores.
 """
 
 from __future__ import annotations
@@ -80,6 +83,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--table", required=True)
     parser.add_argument("--conditions", required=True)
     parser.add_argument("--trials", required=True)
+    parser.add_argument("--condition", help="only this condition (default: every one)")
     parser.add_argument("--output", required=True)
     args = parser.parse_args(argv)
     table = io.read_table(args.table)
@@ -87,8 +91,14 @@ def main(argv: list[str] | None = None) -> None:
         configs = yaml.safe_load(handle)
     per_trial = pd.read_csv(args.trials)
     problem = per_trial["problem"].iloc[0]
+    per_trial = per_trial[per_trial["problem"] == problem]
+    if args.condition is not None:
+        known = list(dict.fromkeys(per_trial["condition"]))
+        if args.condition not in known:
+            parser.error(f"--condition {args.condition!r} is not in {args.trials}: {known}")
+        per_trial = per_trial[per_trial["condition"] == args.condition]
     frames = []
-    chosen = choose(per_trial[per_trial["problem"] == problem])
+    chosen = choose(per_trial)
     for condition, roles in chosen.groupby("condition", sort=False):
         trials = sorted(set(roles["trial"]))
         expected = table[

@@ -87,3 +87,28 @@ def test_rerun_does_nothing(smoke_run):
 def test_snakemake_report_has_captions(smoke_run):
     run_snakemake(smoke_run, "--cores", "1", "--config", "scale=smoke", "--report", "report.zip")
     assert (smoke_run / "report.zip").stat().st_size > 10_000
+
+
+def test_trajectories_are_recorded_per_condition(smoke_run, capsys):
+    from lsq import trajectories
+
+    config = yaml.safe_load((smoke_run / "config/config.yaml").read_text())
+    conditions = list(config["experiments"]["swing"]["conditions"])
+    files = sorted((smoke_run / "results/trajectories/swing").glob("*.parquet"))
+    assert [f.stem for f in files] == sorted(conditions)
+    for f in files:
+        recorded = pd.read_parquet(f)
+        assert set(recorded["condition"]) == {f.stem}
+        assert set(recorded["role"]) == {"typical", "most_stagnant"}
+    args = [
+        f"--table={smoke_run}/results/tables/swing.parquet",
+        f"--conditions={smoke_run}/results/tables/swing.conditions.yaml",
+        f"--trials={smoke_run}/results/stats/swing/trials.csv",
+        "--condition=no_such_agent",
+        f"--output={smoke_run}/unused.parquet",
+    ]
+    with pytest.raises(SystemExit) as raised:
+        trajectories.main(args)
+    assert raised.value.code == 2
+    assert "'no_such_agent' is not in" in capsys.readouterr().err
+    assert not (smoke_run / "unused.parquet").exists()

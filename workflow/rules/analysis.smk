@@ -51,17 +51,18 @@ rule trajectories:
         conditions="results/tables/{experiment}.conditions.yaml",
         trials="results/stats/{experiment}/trials.csv",
     output:
-        "results/trajectories/{experiment}.parquet",
+        "results/trajectories/{experiment}/{condition}.parquet",
     log:
-        "results/logs/trajectories/{experiment}.log",
+        "results/logs/trajectories/{experiment}/{condition}.log",
     benchmark:
-        "results/benchmarks/trajectories/{experiment}.tsv"
+        "results/benchmarks/trajectories/{experiment}/{condition}.tsv"
     priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     shell:
         "python -m lsq.trajectories --table {input.table:q} --conditions {input.conditions:q} "
-        "--trials {input.trials:q} --output {output:q} > {log:q} 2>&1"
+        "--trials {input.trials:q} --condition {wildcards.condition:q} "
+        "--output {output:q} > {log:q} 2>&1"
 
 
 rule figures:
@@ -87,7 +88,9 @@ rule figures:
     params:
         analysis=lambda w: PLAN.analysis(w.experiment),
         trajectories=lambda w, input: (
-            f"--trajectories {input.trajectories}" if "trajectories" in input.keys() else ""
+            "--trajectories " + " ".join(map(shlex.quote, input.trajectories))
+            if "trajectories" in input.keys()
+            else ""
         ),
     shell:
         "python -m lsq.figures --analysis {params.analysis:q} --table {input.table:q} "

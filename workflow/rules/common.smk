@@ -2,9 +2,14 @@
 
 
 def trajectories_of(wildcards):
-    """The recorded motion, for the experiments whose figures show it."""
-    if PLAN.analysis(wildcards.experiment) in ("swing",):
-        return {"trajectories": f"results/trajectories/{wildcards.experiment}.parquet"}
+    """The recorded motion (one file per condition), for the experiments whose figures
+    show it."""
+    experiment = wildcards.experiment
+    if PLAN.analysis(experiment) in ("swing",):
+        conditions = PLAN.experiments[experiment].conditions
+        return {
+            "trajectories": [f"results/trajectories/{experiment}/{c}.parquet" for c in conditions]
+        }
     return {}
 
 
