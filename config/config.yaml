@@ -97,7 +97,8 @@ experiments:
     analysis: swing
     seed: 20130201
     target: ls_q
-    trial: [task=giant_swing]
+    # two greedy evaluation episodes, halfway and at the end (claim 3's second measure)
+    trial: [task=giant_swing, task.greedy_evaluations=2]
     conditions:
       q_egreedy: [agent=q_egreedy]
       q_softmax: [agent=q_softmax]

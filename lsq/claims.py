@@ -200,46 +200,68 @@ def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     return Verdict(verdict, summary, _rule(swing_learns_faster), pd.DataFrame([auc, final, first]))
 
 
+# The two measures of being stuck (lsq.stats summaries), and how the verdicts name them.
+STAGNANT_MEASURES = {
+    "stagnant_fraction": "during learning",
+    "greedy_stagnant": "under the greedy policy at the end",
+}
+
+
 def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Judge 'baseline gets caught in stagnant loops; target avoids or escapes them'.
 
-    Rule: stagnant_fraction is the fraction of a trial's learning episodes flagged as a
-    stagnant loop (lsq.swing.metrics). The premise holds if the baseline's mean
-    stagnant_fraction has a 95% CI above zero. replicates: premise holds, the target's
-    stagnant_fraction is significantly lower and its first giant swing is not
-    significantly later; partly replicates: the premise holds and one of those two
-    holds; does not replicate: otherwise (including when the baseline shows no loops).
+    Rule: being stuck is measured two ways (lsq.swing.metrics' detector): stagnant_fraction,
+    the fraction of a trial's learning episodes flagged (the executed actions, exploration
+    included), and greedy_stagnant, the fraction of trials whose last greedy evaluation
+    episode (exploration off) is flagged, where the run has one. The premise holds if on
+    at least one measure the baseline's mean has a 95% CI above zero. replicates: premise
+    holds, the target is significantly lower on every measure where the premise holds,
+    and its first giant swing is not significantly later; partly replicates: the premise
+    holds and the target is significantly lower on one such measure or swings
+    significantly sooner; does not replicate: otherwise (including when the baseline
+    shows no loops on either measure).
     """
     tests = _swing_tests(claim, evidence)
     target, baseline = claim["target"], claim["baseline"]
-    stuck = _outcome(tests, "stagnant_fraction", target, baseline) if not tests.empty else None
-    first = _outcome(tests, "first_swing_episode", target, baseline) if not tests.empty else None
-    if stuck is None or first is None:
+    if tests.empty:
+        return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
+    first = _outcome(tests, "first_swing_episode", target, baseline)
+    measured = {
+        m: row
+        for m in STAGNANT_MEASURES
+        if (row := _outcome(tests, m, target, baseline)) is not None
+    }
+    if first is None or "stagnant_fraction" not in measured:
         return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
     finals = pd.concat(
         [evidence[n].final.assign(experiment=n) for n in claim["experiments"] if n in evidence]
     )
-    base = finals[(finals["condition"] == baseline) & (finals["metric"] == "stagnant_fraction")]
-    premise = bool((base["ci_low"] > 0).any())
-    fewer = stuck["outcome"] == "target better"
+    parts, stuck = [], []
+    for metric in measured:
+        base = finals[(finals["condition"] == baseline) & (finals["metric"] == metric)]
+        if base.empty:
+            parts.append(f"{baseline}'s {metric} missing")
+            continue
+        level = base.iloc[0]
+        present = bool(level["ci_low"] > 0)
+        if present:
+            stuck.append(metric)
+        parts.append(
+            f"{baseline}'s {metric} ({STAGNANT_MEASURES[metric]}) {level['mean']:.3g} "
+            f"[{level['ci_low']:.3g}, {level['ci_high']:.3g}] "
+            f"({'loops present' if present else 'no loops detected'})"
+        )
+    lower = [m for m in stuck if measured[m]["outcome"] == "target better"]
     not_later = first["outcome"] != "target worse"
-    if premise and fewer and not_later:
+    if stuck and len(lower) == len(stuck) and not_later:
         verdict = REPLICATES
-    elif premise and (fewer or first["outcome"] == "target better"):
+    elif stuck and (lower or first["outcome"] == "target better"):
         verdict = PARTLY
     else:
         verdict = FAILS
-    level = base.iloc[0] if not base.empty else None
-    premise_text = (
-        f"{baseline}'s stagnant fraction {level['mean']:.3g} [{level['ci_low']:.3g}, "
-        f"{level['ci_high']:.3g}] ({'loops present' if premise else 'no loops detected'})"
-        if level is not None
-        else "baseline stagnant fraction missing"
-    )
-    summary = f"{premise_text}; {_describe(stuck)}; {_describe(first)}."
-    return Verdict(
-        verdict, summary, _rule(swing_avoids_stagnant_loops), pd.DataFrame([stuck, first])
-    )
+    rows = [*measured.values(), first]
+    summary = "; ".join(parts + [_describe(r) for r in rows]) + "."
+    return Verdict(verdict, summary, _rule(swing_avoids_stagnant_loops), pd.DataFrame(rows))
 
 
 def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict:

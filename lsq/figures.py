@@ -223,6 +223,33 @@ def condition_curves(curves: pd.DataFrame, metric: str, *, log: bool = False) ->
     return fig
 
 
+def stagnant_figure(curves: pd.DataFrame) -> plt.Figure:
+    """Return the fraction of trials in a stagnant loop over learning time (lines: the
+    learning episodes; points with 95% CIs: the greedy evaluation episodes, if any)."""
+    fig = condition_curves(curves, "stagnant")
+    problem = curves["problem"].iloc[0]
+    greedy = curves[(curves["metric"] == "greedy_stagnant") & (curves["problem"] == problem)]
+    if greedy.empty:
+        return fig
+    ax = fig.axes[0]
+    lines = {line.get_label(): line.get_color() for line in ax.get_lines()}
+    groups = list(greedy.groupby("condition", sort=False))
+    dodge = 0.012 * max(1, curves["episode"].max())  # side by side, not on top of each other
+    for i, (condition, group) in enumerate(groups):
+        ax.errorbar(
+            group["episode"] + (i - (len(groups) - 1) / 2) * dodge,
+            group["mean"],
+            yerr=[group["mean"] - group["ci_low"], group["ci_high"] - group["mean"]],
+            fmt="D",
+            ms=5,
+            capsize=3,
+            color=lines.get(condition, "black"),
+            markeredgecolor="black",
+        )
+    ax.set_title(f"{problem}\nlines: learning episodes; diamonds: greedy evaluation", fontsize=8)
+    return fig
+
+
 def motion_figures(trajectories: pd.DataFrame, conditions: dict, outdir: Path) -> None:
     """Write film strips and GIFs of each condition's typical trial, and phase portraits.
 
@@ -291,7 +318,7 @@ def swing_figures(
     save(learning_curves(table, stats), outdir, "learning_curve")
     save(condition_curves(stats["curves"], "rotations"), outdir, "rotations")
     save(first_swing_ecdf(stats), outdir, "first_swing")
-    save(condition_curves(stats["curves"], "stagnant"), outdir, "stagnant_loops")
+    save(stagnant_figure(stats["curves"]), outdir, "stagnant_loops")
     save(condition_curves(stats["curves"], "q_change", log=True), outdir, "q_change")
     motion_figures(extra["trajectories"], extra["conditions"], outdir)
 

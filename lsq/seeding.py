@@ -36,3 +36,4 @@ def stream(seq: np.random.SeedSequence, purpose: int) -> np.random.Generator:
 # Purpose tags, shared by every simulator so that streams line up across agents.
 TASK = 0
 AGENT = 1
+EVALUATION = 2  # tie-breaking in the giant swing's greedy evaluation episodes

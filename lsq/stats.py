@@ -64,6 +64,9 @@ class Analysis:
     summaries: tuple[Summary, ...]
     paired: bool  # trials of equal index share their random task (common random numbers)
     holm_family: str  # "problem": Holm within each (problem, metric); "experiment": per metric
+    # Curves drawn where the table has them, at the times where they were measured (the
+    # greedy evaluations: a few episodes, NaN elsewhere).
+    sparse_curves: tuple[str, ...] = ()
 
 
 def at_last(column: str, fraction: float = 0.0) -> Callable[[pd.DataFrame], pd.Series]:
@@ -78,6 +81,21 @@ def at_last(column: str, fraction: float = 0.0) -> Callable[[pd.DataFrame], pd.S
         times = np.sort(rows[time].unique())
         keep = times[-max(1, int(round(fraction * len(times)))) :] if fraction else times[-1:]
         return rows[rows[time].isin(keep)].groupby("trial")[column].mean().astype(float)
+
+    return compute
+
+
+def last_evaluated(column: str) -> Callable[[pd.DataFrame], pd.Series]:
+    """Return a summary: per trial, ``column`` at the last episode where it is not NaN
+    (the last greedy evaluation); NaN for a trial, or a table, without one."""
+
+    def compute(rows: pd.DataFrame) -> pd.Series:
+        trials = np.sort(rows["trial"].unique())
+        if column not in rows:
+            return pd.Series(np.nan, index=pd.Index(trials, name="trial"))
+        time = "step" if "step" in rows else "episode"
+        evaluated = rows[rows[column].notna()].sort_values(time, kind="stable")
+        return evaluated.groupby("trial")[column].last().astype(float).reindex(trials)
 
     return compute
 
@@ -143,6 +161,8 @@ SWING_SUMMARIES = (
     Summary("swinging_at_end", False, at_last("swinging", FINAL_FRACTION), tested=False),
     Summary("q_change", True, learning_mean("q_change"), tested=False),
     Summary("late_slope", False, late_slope("reward", LATE_FRACTION), tested=False),
+    Summary("greedy_stagnant", True, last_evaluated("greedy_stagnant")),
+    Summary("greedy_reward", False, last_evaluated("greedy_reward"), tested=False),
 )
 ANALYSES = {
     "bandit": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "problem"),
@@ -153,6 +173,7 @@ ANALYSES = {
         SWING_SUMMARIES,
         False,
         "problem",
+        sparse_curves=("greedy_stagnant",),
     ),
     "swing_sensitivity": Analysis("episode", ("reward",), SWING_SUMMARIES, False, "experiment"),
 }
@@ -244,8 +265,14 @@ def curves(table: pd.DataFrame, analysis: Analysis) -> pd.DataFrame:
     """Return the mean curve with its bootstrap CI of each metric per problem, condition."""
     rows = []
     for (problem, condition), group in table.groupby(["problem", "condition"], sort=False):
-        for metric in analysis.curves:
+        for metric in analysis.curves + analysis.sparse_curves:
+            if metric not in group:
+                continue
             wide = group.pivot(index="trial", columns=analysis.time, values=metric).sort_index()
+            if metric in analysis.sparse_curves:
+                wide = wide.dropna(axis=1, how="all")
+                if wide.empty:
+                    continue
             mean, low, high = bootstrap_mean_ci(wide.to_numpy(dtype=float))
             rows.append(
                 pd.DataFrame(
@@ -280,6 +307,9 @@ def finals(per_trial: pd.DataFrame, analysis: Analysis) -> pd.DataFrame:
     for (problem, condition), group in per_trial.groupby(["problem", "condition"], sort=False):
         for summary in analysis.summaries:
             values = group[summary.name].to_numpy(dtype=float)
+            values = values[~np.isnan(values)]  # e.g. no greedy evaluation in this run
+            if len(values) == 0:
+                continue
             mean, low, high = bootstrap_mean_ci(values)
             rows.append(
                 {
@@ -310,6 +340,8 @@ def tests(per_trial: pd.DataFrame, analysis: Analysis, target: str) -> pd.DataFr
                 pair = block[[target, other]].dropna() if analysis.paired else block
                 t = pair[target].dropna().to_numpy(dtype=float)
                 o = pair[other].dropna().to_numpy(dtype=float)
+                if len(t) == 0 or len(o) == 0:  # not measured in this run
+                    continue
                 diff, low, high = difference_ci(t, o, analysis.paired)
                 statistic, p = compare(t, o, analysis.paired)
                 rows.append(

@@ -51,7 +51,9 @@ def test_bandit_judge_ignores_problems_with_more_arms():
     assert claims.judge(BANDIT_CLAIM, evidence).verdict == claims.NOT_RUN
 
 
-def swing_evidence(outcomes: dict[str, str], baseline_stagnant_low: float = 0.05):
+def swing_evidence(
+    outcomes: dict[str, str], baseline_stagnant_low: float = 0.05, greedy_low: float | None = None
+):
     tests = pd.DataFrame(
         [
             {
@@ -68,16 +70,20 @@ def swing_evidence(outcomes: dict[str, str], baseline_stagnant_low: float = 0.05
             for metric, outcome in outcomes.items()
         ]
     )
+    lows = {"stagnant_fraction": baseline_stagnant_low}
+    if greedy_low is not None:
+        lows["greedy_stagnant"] = greedy_low
     final = pd.DataFrame(
         [
             {
                 "problem": "default",
                 "condition": "q",
-                "metric": "stagnant_fraction",
+                "metric": metric,
                 "mean": 0.2,
-                "ci_low": baseline_stagnant_low,
+                "ci_low": low,
                 "ci_high": 0.3,
             }
+            for metric, low in lows.items()
         ]
     )
     return {"s": claims.Evidence("s", "swing", tests, final, pd.DataFrame())}
@@ -135,6 +141,28 @@ def test_stagnant_loop_judge_needs_the_premise(stuck, first, premise_low, verdic
         {"stagnant_fraction": stuck, "first_swing_episode": first}, premise_low
     )
     assert claims.judge(claim, evidence).verdict == verdict
+
+
+@pytest.mark.parametrize(
+    ("stuck", "greedy", "learning_low", "greedy_low", "verdict"),
+    [
+        # loops only under the greedy policy (exploration hides them from the detector)
+        (NONE, "target better", 0.0, 0.1, claims.REPLICATES),
+        (NONE, NONE, 0.0, 0.1, claims.FAILS),
+        # loops on both measures: fewer on both replicates, on one only is partly
+        ("target better", "target better", 0.05, 0.1, claims.REPLICATES),
+        ("target better", NONE, 0.05, 0.1, claims.PARTLY),
+        (NONE, "target better", 0.05, 0.1, claims.PARTLY),
+        # no loops on either measure: no premise, whatever the differences
+        ("target better", "target better", 0.0, 0.0, claims.FAILS),
+    ],
+)
+def test_stagnant_loop_judge_reads_both_measures(stuck, greedy, learning_low, greedy_low, verdict):
+    claim = {**SWING_CLAIM, "judge": "swing_avoids_stagnant_loops"}
+    outcomes = {"stagnant_fraction": stuck, "greedy_stagnant": greedy, "first_swing_episode": NONE}
+    result = claims.judge(claim, swing_evidence(outcomes, learning_low, greedy_low))
+    assert result.verdict == verdict
+    assert "under the greedy policy at the end" in result.summary
 
 
 def sweep_evidence(target_means, baseline_means, outcomes):

@@ -148,3 +148,43 @@ def test_late_slope_is_the_least_squares_slope_over_the_last_episodes():
     np.testing.assert_allclose(slope.to_numpy(), [3.0, 0.0, -1.0])
     assert slope.index.tolist() == [0, 1, 2]
     assert late_slope("reward", 0.5)(rows[rows.episode == 0]).isna().all()  # one episode
+
+
+def test_last_evaluated_takes_each_trials_last_greedy_evaluation():
+    nan = np.nan
+    rows = pd.DataFrame(
+        {
+            "trial": np.repeat([0, 1, 2], 4),
+            "episode": np.tile(np.arange(4), 3),
+            # trial 0: evaluated after episodes 1 and 3; trial 1: after 1 only; 2: never
+            "greedy_stagnant": [nan, 1.0, nan, 0.0, nan, 1.0, nan, nan, nan, nan, nan, nan],
+        }
+    )
+    summary = stats.last_evaluated("greedy_stagnant")
+    np.testing.assert_array_equal(summary(rows).to_numpy(), [0.0, 1.0, nan])
+    assert summary(rows.iloc[::-1]).tolist()[:2] == [0.0, 1.0]  # by episode, not row order
+    assert summary(rows.drop(columns="greedy_stagnant")).isna().all()
+
+
+def test_a_summary_no_trial_has_is_left_out_of_finals_and_tests():
+    # A swing run without greedy evaluation: greedy_* summaries are NaN for every trial.
+    rows = []
+    for condition, level in (("ls_q", 0.6), ("q", 0.4)):
+        for trial in range(5):
+            for episode in range(4):
+                rows.append(
+                    dict(
+                        problem="default", condition=condition, trial=trial, episode=episode,
+                        random=episode == 0, reward=level * 1000 + trial, rotations=0,
+                        stagnant=False, q_change=0.1, greedy_stagnant=np.nan,
+                        greedy_reward=np.nan,
+                    )
+                )  # fmt: skip
+    out = stats.analyse(pd.DataFrame(rows), "swing", "ls_q")
+    assert "greedy_stagnant" not in set(out["final"]["metric"])
+    assert "greedy_stagnant" not in set(out["tests"]["metric"])
+    assert "final_reward" in set(out["tests"]["metric"])
+    with_greedy = pd.DataFrame(rows).assign(greedy_stagnant=lambda t: (t.condition == "q") * 1.0)
+    out = stats.analyse(with_greedy, "swing", "ls_q")
+    greedy = out["final"].query("metric == 'greedy_stagnant'").set_index("condition")["mean"]
+    assert greedy.to_dict() == {"ls_q": 0.0, "q": 1.0}

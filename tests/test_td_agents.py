@@ -89,6 +89,36 @@ def test_softmax_is_stable_for_large_values():
     assert set(chosen.ravel()) <= {0, 1, 2}
 
 
+# ---- greedy (evaluation) policies -----------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "cfg", [QEpsilonGreedyConfig(epsilon=1.0), QSoftmaxConfig(tau=100.0)], ids=str
+)
+def test_greedy_is_argmax_q_whatever_the_exploration(cfg):
+    agent = agent_for(cfg, n_trials=2, n_actions=4)
+    agent.Q[0, 0] = [0.2, 0.5, 0.1, 0.0]
+    agent.Q[1, 0] = [0.3, 0.0, 0.3, 0.1]  # tied maxima 0 and 2: u picks which
+    s = np.zeros(2, dtype=np.int64)
+    assert agent.greedy(s, np.array([0.1, 0.1])).tolist() == [1, 0]
+    assert agent.greedy(s, np.array([0.9, 0.9])).tolist() == [1, 2]
+    # ... while select still explores (uniform for epsilon 1, near-uniform for tau 100)
+    assert len(set(choices(agent, 200)[:, 0])) == 4
+
+
+@pytest.mark.parametrize("cfg", [LSQConfig(), UCBQConfig()], ids=str)
+def test_ls_q_and_ucb_q_are_their_own_greedy_policy(cfg):
+    agent = agent_for(cfg, n_trials=3, n_states=2, n_actions=3)
+    agent.Q[:] = np.random.default_rng(0).random(agent.Q.shape)
+    agent.N[:] = np.random.default_rng(1).integers(0, 4, agent.N.shape)
+    if isinstance(agent, UCBQ):
+        agent.target_m2[:] = 0.01
+    s = np.array([0, 1, 1])
+    for u in (0.05, 0.5, 0.95):
+        u_trials = np.full(3, u)
+        assert agent.greedy(s, u_trials).tolist() == agent.select(s, u_trials[:, None]).tolist()
+
+
 # ---- LS-Q -----------------------------------------------------------------------------
 
 

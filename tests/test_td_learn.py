@@ -84,6 +84,54 @@ def test_one_agent_takes_per_trial_parameters_only():
     assert len(run_chunks(items)) == 2  # run_chunks keeps them apart instead
 
 
+@pytest.mark.parametrize("agent", [QEpsilonGreedyConfig(), LSQConfig()], ids=lambda c: c.name)
+def test_greedy_evaluation_leaves_the_learning_episodes_unchanged(agent):
+    seeds = trial_seeds(9, 0, 2)
+    plain = run_chunk(TINY, agent, seeds, [0, 1])
+    assert plain[list(learn.GREEDY_COLUMNS)].isna().all().all()  # none asked for
+    evaluated = run_chunk(replace(TINY, greedy_evaluations=1), agent, seeds, [0, 1])
+    learning = [c for c in plain.columns if c not in learn.GREEDY_COLUMNS]
+    pd.testing.assert_frame_equal(evaluated[learning], plain[learning])
+    # one evaluation: after the last episode (2, of 0, 1, 2)
+    done = evaluated["greedy_reward"].notna()
+    assert evaluated.loc[done, "episode"].tolist() == [2, 2]
+    assert evaluated.loc[done, "greedy_reward"].between(0, TINY.episode_steps).all()
+    assert set(evaluated.loc[done, "greedy_stagnant"]) <= {0.0, 1.0}
+
+
+@pytest.mark.parametrize(
+    ("episodes", "evaluations", "after"),
+    [(100, 2, [49, 99]), (100, 3, [33, 66, 99]), (4, 2, [1, 3]), (5, 5, [0, 1, 2, 3, 4]),
+     (7, 1, [6]), (7, 0, [])],
+)  # fmt: skip
+def test_greedy_evaluations_are_evenly_spaced_and_end_the_run(episodes, evaluations, after):
+    task = GiantSwingTaskConfig(episodes=episodes, greedy_evaluations=evaluations)
+    assert [e for e in range(episodes) if task.evaluated_after(e)] == after
+
+
+def test_greedy_evaluation_runs_the_greedy_policy_without_learning(monkeypatch):
+    # A greedy policy that holds posture 0 from hanging still: no rotation, a small
+    # periodic swing (a stagnant loop), the same in every trial; and no learning during
+    # the evaluation.
+    from lsq.td.agents import QEpsilonGreedy
+
+    monkeypatch.setattr(QEpsilonGreedy, "greedy", lambda self, s, u: np.zeros_like(s))
+    updates = []
+    real_update = QEpsilonGreedy.update
+    monkeypatch.setattr(
+        QEpsilonGreedy, "update", lambda self, *a: updates.append(1) or real_update(self, *a)
+    )
+    task = GiantSwingTaskConfig(
+        episode_steps=400, episodes=1, random_episodes=1, greedy_evaluations=1
+    )
+    table = run_chunk(task, QEpsilonGreedyConfig(), trial_seeds(2, 0, 3), [0, 1, 2])
+    assert len(updates) == task.episode_steps  # the learning episode's steps only
+    assert (table["greedy_rotations"] == 0).all()
+    assert (table["greedy_stagnant"] == 1.0).all()
+    assert table["greedy_loop_period"].between(1, 50).all()
+    assert table["greedy_reward"].nunique() == 1 and table["greedy_loop_period"].nunique() == 1
+
+
 def test_random_episodes_are_uniform_and_shared_by_all_agents():
     task = GiantSwingTaskConfig(episode_steps=900, episodes=1, random_episodes=1)
     seeds = trial_seeds(3, 0, 2)

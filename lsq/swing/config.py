@@ -50,6 +50,9 @@ class GiantSwingTaskConfig:
     episode_steps: int = 1000
     episodes: int = 100
     random_episodes: int = 1
+    # Greedy evaluation episodes (the agent's policy with its exploration off and learning
+    # frozen, lsq.td.learn), evenly spaced, the last after the last episode; 0: none.
+    greedy_evaluations: int = 0
 
     def __post_init__(self) -> None:
         for key in ("arm_length", "torso_length", "leg_length"):
@@ -79,11 +82,18 @@ class GiantSwingTaskConfig:
         check_range("task.episode_steps", self.episode_steps, 1, None)
         check_range("task.episodes", self.episodes, 1, None)
         check_range("task.random_episodes", self.random_episodes, 0, self.episodes)
+        check_range("task.greedy_evaluations", self.greedy_evaluations, 0, self.episodes)
 
     @property
     def substeps(self) -> int:
         """Return the number of physics steps per control period."""
         return round(self.control_period / self.timestep)
+
+    def evaluated_after(self, episode: int) -> bool:
+        """Return whether a greedy evaluation follows ``episode`` (0-based): after episodes
+        ceil(k E / n) - 1 for k = 1 .. n (E episodes, n evaluations)."""
+        n, total = self.greedy_evaluations, self.episodes
+        return (episode + 1) * n // total > episode * n // total
 
     @property
     def body_length(self) -> float:

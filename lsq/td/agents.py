@@ -5,7 +5,10 @@ visit counts ``N[trial, state, action]``, and learns by Q-learning,
 
     Q[s,a] += alpha * (r + gamma * max_a' Q[s',a'] - Q[s,a]),    N[s,a] += 1.
 
-They differ only in ``select``, how they choose an action in the current state:
+They differ only in ``select``, how they choose an action in the current state, and in
+``greedy``, the same rule with its random exploration switched off (for evaluation
+episodes: argmax Q for epsilon-greedy and softmax; LS-Q and UCB-Q's rules are already
+deterministic up to ties, so theirs is ``select`` itself):
 
 - ``QEpsilonGreedy``: a uniformly random action with probability epsilon, else greedy.
 - ``QSoftmax``: Boltzmann, P(a) proportional to exp(Q[s,a] / tau).
@@ -162,6 +165,11 @@ class QLearningAgent:
         """Return actions [trials] in states ``s`` given this step's uniforms ``u``."""
         raise NotImplementedError
 
+    def greedy(self, s: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Return the actions [trials] of the policy without exploration: argmax Q[s],
+        ties broken by ``u`` [trials] (LS-Q and UCB-Q: their own deterministic rule)."""
+        return argmax_random_tie(self.Q[self.trials, s], u)
+
     def count(self, s: np.ndarray, a: np.ndarray) -> None:
         """Count the visit of (s, a): N[s,a] += 1."""
         self.N[self.trials, s, a] += 1
@@ -254,8 +262,11 @@ class LSQ(QLearningAgent):
             return ls(a, b, c, d)
 
     def select(self, s, u):
+        return self.greedy(s, u[:, 0])
+
+    def greedy(self, s, u):
         Q_s, N_s = self.Q[self.trials, s], self.N[self.trials, s]
-        return untried_first(N_s, self.index(Q_s, N_s), u[:, 0])
+        return untried_first(N_s, self.index(Q_s, N_s), u)
 
 
 class UCBQ(QLearningAgent):
@@ -285,9 +296,12 @@ class UCBQ(QLearningAgent):
             return p + np.sqrt(np.log(n) / n_i * np.minimum(0.25, V))
 
     def select(self, s, u):
+        return self.greedy(s, u[:, 0])
+
+    def greedy(self, s, u):
         t = self.trials
         index = self.index(self.Q[t, s], self.N[t, s], self.target_m2[t, s])
-        return untried_first(self.N[t, s], index, u[:, 0])
+        return untried_first(self.N[t, s], index, u)
 
 
 # Agent classes by option name (the names of lsq.td.config.SCHEMAS["agent"]).

@@ -12,6 +12,16 @@ each trial with its own parameters, so a sensitivity grid's problems share one
 simulation (fewer, larger MuJoCo rollouts and NumPy calls per step); each chunk's table
 equals the one it gets alone.
 
+Greedy evaluation (``task.greedy_evaluations`` = n > 0): after n evenly spaced episodes,
+the last of them the last episode (``task.evaluated_after``), one more episode from
+hanging still with the agent's policy without exploration
+(``agent.greedy``) and no learning; its metrics fill that episode's ``greedy_*`` columns
+(NaN on the other episodes).  It tells what the agent has learned apart from how it
+explores: the stagnant-loop detector sees an epsilon-greedy agent's random actions as
+breaks in its loop, a greedy episode shows whether the loop is there.  Its tie-breaking
+uniforms come from the trial's EVALUATION stream, so the learning episodes are the same
+with or without evaluation.
+
 Random numbers, per trial (``lsq.seeding``): the random episodes' actions come from the
 trial's TASK stream (the engine itself draws nothing: every episode starts hanging
 still), so every agent sees the same random episodes on the same trial; the agent's own
@@ -28,17 +38,24 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from lsq.seeding import AGENT, TASK, stream
+from lsq.seeding import AGENT, EVALUATION, TASK, stream
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.domain import JOINTS
 from lsq.swing.engine import LockstepEngine, SimulationDiverged, state_offsets
 from lsq.swing.metrics import EpisodeAccumulator, EpisodeMetrics
-from lsq.td.agents import make_agent, shared_options
+from lsq.td.agents import UNIFORM_BLOCK, QLearningAgent, UniformBlocks, make_agent, shared_options
 from lsq.td.config import QLearningConfig
 
 # The engine clips every reward to [0, 1] (GIANT_SWING.md); LS-Q and UCB-Q normalise Q by
 # these bounds divided by (1 - gamma).
 REWARD_BOUNDS = (0.0, 1.0)
+# The greedy evaluation's columns and the episode metric each holds (NaN: not evaluated).
+GREEDY_COLUMNS = {
+    "greedy_reward": "total_reward",
+    "greedy_rotations": "rotations",
+    "greedy_stagnant": "stagnant",
+    "greedy_loop_period": "loop_period",
+}
 
 
 @dataclass
@@ -112,7 +129,8 @@ def simulate(
     random (a random-action episode), reward (total in the episode), q_change (mean
     |delta Q[s,a]| per step), and the episode metrics of ``lsq.swing.metrics`` (defined
     there): rotations (= forward_rotations + backward_rotations), max_amplitude (rad, in
-    [0, pi]), first_swing_step (-1 if none), stagnant, loop_period, loop_match.
+    [0, pi]), first_swing_step (-1 if none), stagnant, loop_period, loop_match; then the
+    greedy evaluation's ``GREEDY_COLUMNS`` (float, NaN where there was none).
     Trajectory columns: trial, episode, step (0 is the reset state, action -1), time,
     state, action (the one that led to this row), reward, bar_angle, bar_velocity,
     qpos_<joint>, qvel_<joint>.
@@ -127,6 +145,7 @@ def simulate(
     n_trials, steps = len(seeds), task.episode_steps
     protocol_rngs = [stream(seq, TASK) for seq in seeds]
     agent_rngs = [stream(seq, AGENT) for seq in seeds]
+    ties = UniformBlocks([stream(seq, EVALUATION) for seq in seeds], 1, UNIFORM_BLOCK)
     recorder = TrajectoryRecorder(
         [trial_ids.index(t) for t in record_trials], trial_ids, set(record_episodes)
     )
@@ -151,19 +170,53 @@ def simulate(
                 try:
                     outcome = engine.step(a)
                 except SimulationDiverged as error:
-                    raise diverged(error, seeds, trial_ids, episode) from error
+                    raise diverged(error, seeds, trial_ids, f"episode {episode}") from error
                 s_next = outcome.states.copy()
                 q_change = policy.update(s, a, outcome.rewards, s_next)
                 metrics.update(s, a, outcome.rewards, outcome.bar_angle, q_change=q_change)
                 recorder.observe(engine, step + 1, s_next, a, outcome)
                 s = s_next
-            rows.append(episode_row(metrics.result(), trial_ids, episode, random_episode))
+            row = episode_row(metrics.result(), trial_ids, episode, random_episode)
+            greedy = None
+            if task.evaluated_after(episode):
+                try:
+                    greedy = evaluate(engine, policy, metrics, ties)
+                except SimulationDiverged as error:
+                    where = f"the greedy evaluation after episode {episode}"
+                    raise diverged(error, seeds, trial_ids, where) from error
+            rows.append({**row, **greedy_columns(greedy, n_trials)})
         bar.close()
     episodes = pd.concat([pd.DataFrame(r) for r in rows], ignore_index=True)
     # Rows come episode by episode; reorder them trial by trial (by position, not id).
     by_trial = np.arange(len(episodes)).reshape(task.episodes, n_trials).T.ravel()
     episodes = episodes.iloc[by_trial].reset_index(drop=True)
     return ChunkResult(episodes, recorder.table())
+
+
+def evaluate(
+    engine: LockstepEngine,
+    policy: QLearningAgent,
+    metrics: EpisodeAccumulator,
+    ties: UniformBlocks,
+) -> EpisodeMetrics:
+    """Return the metrics of one greedy episode from hanging still: ``policy.greedy``'s
+    actions (ties broken by ``ties``), nothing learned."""
+    s = engine.reset()
+    metrics.reset()
+    for _ in range(engine.cfg.episode_steps):
+        a = policy.greedy(s, ties.next()[:, 0])
+        outcome = engine.step(a)
+        metrics.update(s, a, outcome.rewards, outcome.bar_angle)
+        s = outcome.states.copy()
+    return metrics.result()
+
+
+def greedy_columns(greedy: EpisodeMetrics | None, n_trials: int) -> dict[str, np.ndarray]:
+    """Return the ``greedy_*`` columns of one episode's rows (NaN if not evaluated)."""
+    if greedy is None:
+        return {name: np.full(n_trials, np.nan) for name in GREEDY_COLUMNS}
+    values = greedy.as_dict()
+    return {name: values[metric].astype(np.float64) for name, metric in GREEDY_COLUMNS.items()}
 
 
 def episode_row(
@@ -186,16 +239,17 @@ def diverged(
     error: SimulationDiverged,
     seeds: list[np.random.SeedSequence],
     trial_ids: list[int],
-    episode: int,
+    where: str,
 ) -> SimulationDiverged:
-    """Return the engine's error re-addressed to the trial's global id, seed and episode."""
+    """Return the engine's error re-addressed to the trial's global id, seed and episode
+    (``where``: e.g. "episode 3")."""
     seq = seeds[error.trial]
     # The engine's own detail (the diverged state) follows its "... at control step N".
     detail = str(error).partition(f"at control step {error.step}")[2].strip()
     return SimulationDiverged(
         trial_ids[error.trial],
         error.step,
-        f"of episode {episode} (seed entropy={seq.entropy}, spawn_key={seq.spawn_key}, "
+        f"of {where} (seed entropy={seq.entropy}, spawn_key={seq.spawn_key}, "
         f"chunk position {error.trial}) {detail}",
     )
 

@@ -26,3 +26,4 @@ include_posture: true        # add the current posture (last action) to the stat
 episode_steps: 1000          # control steps per episode; initial state restored (paper)
 episodes: 100                # episodes per trial; epsilon-greedy Q still rises at 100 (docs)
 random_episodes: 1           # leading episodes of uniformly random actions (paper)
+greedy_evaluations: 0        # greedy (no exploration, no learning) episodes, evenly spaced, the last at the end
