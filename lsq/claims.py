@@ -261,7 +261,24 @@ def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> V
         verdict = FAILS
     rows = [*measured.values(), first]
     summary = "; ".join(parts + [_describe(r) for r in rows]) + "."
+    context = _context(finals, [target, baseline], CONTEXT_SUMMARIES)
+    if context:
+        summary += f" For context (not part of the rule), means: {context}."
     return Verdict(verdict, summary, _rule(swing_avoids_stagnant_loops), pd.DataFrame(rows))
+
+
+# Shown beside claim 3's verdict: a policy can avoid loops without swinging well.
+CONTEXT_SUMMARIES = ("greedy_reward", "swinging_at_end")
+
+
+def _context(finals: pd.DataFrame, conditions: list[str], metrics: tuple[str, ...]) -> str:
+    """Return "metric: a x, b y; ..." of the conditions' means, for the metrics present."""
+    parts = []
+    for metric in metrics:
+        rows = finals[finals["metric"] == metric].set_index("condition")["mean"]
+        if all(c in rows.index for c in conditions):
+            parts.append(f"{metric} " + ", ".join(f"{c} {rows[c]:.3g}" for c in conditions))
+    return "; ".join(parts)
 
 
 def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict:

@@ -165,6 +165,18 @@ def test_stagnant_loop_judge_reads_both_measures(stuck, greedy, learning_low, gr
     assert "under the greedy policy at the end" in result.summary
 
 
+def test_stagnant_loop_verdict_shows_how_well_each_policy_does():
+    claim = {**SWING_CLAIM, "judge": "swing_avoids_stagnant_loops"}
+    evidence = swing_evidence({"stagnant_fraction": "target better", "first_swing_episode": NONE})
+    rewards = pd.DataFrame(
+        {"problem": "default", "condition": ["ls_q", "q"], "metric": "greedy_reward",
+         "mean": [116.0, 203.0], "ci_low": 0.0, "ci_high": 1.0}
+    )  # fmt: skip
+    evidence["s"].final = pd.concat([evidence["s"].final, rewards], ignore_index=True)
+    summary = claims.judge(claim, evidence).summary
+    assert "For context (not part of the rule), means: greedy_reward ls_q 116, q 203." in summary
+
+
 def sweep_evidence(target_means, baseline_means, outcomes):
     settings = [f"s{i}" for i in range(len(outcomes))]
     tests = pd.DataFrame(

@@ -14,13 +14,12 @@ equals the one it gets alone.
 
 Greedy evaluation (``task.greedy_evaluations`` = n > 0): after n evenly spaced episodes,
 the last of them the last episode (``task.evaluated_after``), one more episode from
-hanging still with the agent's policy without exploration
-(``agent.greedy``) and no learning; its metrics fill that episode's ``greedy_*`` columns
-(NaN on the other episodes).  It tells what the agent has learned apart from how it
-explores: the stagnant-loop detector sees an epsilon-greedy agent's random actions as
-breaks in its loop, a greedy episode shows whether the loop is there.  Its tie-breaking
-uniforms come from the trial's EVALUATION stream, so the learning episodes are the same
-with or without evaluation.
+hanging still with the agent's policy without exploration (``agent.greedy``) and no
+learning; its metrics fill that episode's ``greedy_*`` columns (NaN on the others).  It
+tells what the agent has learned apart from how it explores: the stagnant-loop detector
+sees an epsilon-greedy agent's random actions as breaks in its loop, a greedy episode
+shows whether the loop is there.  Its tie-breaking uniforms come from the trial's
+EVALUATION stream, so the learning episodes are the same with or without evaluation.
 
 Random numbers, per trial (``lsq.seeding``): the random episodes' actions come from the
 trial's TASK stream (the engine itself draws nothing: every episode starts hanging

@@ -12,9 +12,9 @@
 
 executor: slurm
 
-# How many SLURM jobs may be queued or running at once.  The paper scale has 61 trial
-# jobs (21 of them batches of bandit problems); 100 keeps the queue short on shared
-# clusters.
+# How many SLURM jobs may be queued or running at once.  The paper scale has 41 trial
+# jobs (27 of them batches of bandit problems or sensitivity grid points); 100 keeps the
+# queue short on shared clusters.
 jobs: 100
 
 # Resources of every job unless set-resources below says otherwise.
@@ -49,7 +49,7 @@ set-resources:
     runtime: 60
     mem_mb: 4000
     cpus_per_task: 1
-  trial_batch:  # paper scale: up to about 100 s and 250 MB on the development machine
+  trial_batch:  # paper scale: up to a few minutes and 250 MB on the development machine
     runtime: 60
     mem_mb: 4000
     cpus_per_task: 1
