@@ -24,6 +24,6 @@ bar_angle_bins: 12           # uniform bins of the bar angle; paper's coarse sta
 velocity_sign: true          # add the sign of the bar velocity to the state
 include_posture: true        # add the current posture (last action) to the state
 episode_steps: 1000          # control steps per episode; initial state restored (paper)
-episodes: 100                # episodes per trial; epsilon-greedy Q still rises at 100 (docs)
+episodes: 100                # episodes per trial; every curve has reached its plateau by 100 (docs)
 random_episodes: 1           # leading episodes of uniformly random actions (paper)
 greedy_evaluations: 0        # greedy (no exploration, no learning) episodes, evenly spaced, the last at the end
