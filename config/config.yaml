@@ -118,7 +118,9 @@ experiments:
     target: ls_q
     # three grid points per job, stacked in one engine (docs/performance.md)
     batch: 3
-    trial: [task=giant_swing, task.episodes=60]
+    # 40 episodes: the main experiment's curves are within about 10% of their plateau by
+    # then, and the paper-scale DAG has to fit 30 minutes on 2 cores (docs/performance.md)
+    trial: [task=giant_swing, task.episodes=40]
     sweep:
       agent.alpha: [0.05, 0.1, 0.3]
       agent.gamma: [0.8, 0.9, 0.95]
@@ -140,7 +142,7 @@ experiments:
     analysis: swing_sensitivity
     seed: 20130203
     target: ls_q
-    trial: [task=giant_swing, task.episodes=60]
+    trial: [task=giant_swing, task.episodes=40]  # as swing_sensitivity
     sweep:
       task.bar_angle_bins: [6, 12, 24]
     conditions:
