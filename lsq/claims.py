@@ -223,14 +223,12 @@ def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> V
     """
     tests = _swing_tests(claim, evidence)
     target, baseline = claim["target"], claim["baseline"]
-    if tests.empty:
-        return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
-    first = _outcome(tests, "first_swing_episode", target, baseline)
     measured = {
         m: row
-        for m in STAGNANT_MEASURES
-        if (row := _outcome(tests, m, target, baseline)) is not None
+        for m in ("first_swing_episode", *STAGNANT_MEASURES)
+        if not tests.empty and (row := _outcome(tests, m, target, baseline)) is not None
     }
+    first = measured.pop("first_swing_episode", None)
     if first is None or "stagnant_fraction" not in measured:
         return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
     finals = pd.concat(
