@@ -148,8 +148,10 @@ experiments:
             td_sign_alpha0.1: [agent.table=td_sign, agent.alpha=0.1]
             td_sign_alpha0.3: [agent.table=td_sign, agent.alpha=0.3]
         ucb_q:
+          # normalize=aspiration is not tried: for UCB-Q it acts exactly as global (a shift
+          # within the state, to which UCB1-Tuned is invariant; tests/test_td_agents.py)
           base: [agent=ucb_q]
-          grid: {agent.normalize: [global, per_state, aspiration], agent.alpha: [0.1, 0.3]}
+          grid: {agent.normalize: [global, per_state], agent.alpha: [0.05, 0.1, 0.3]}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}

@@ -64,7 +64,8 @@ HARD = dict(
     leg_mass=0.35, bar_damping=0.002, joint_damping=0.005, servo_kp=2.0, servo_kv=0.05,
     servo_torque_limit=0.4, timestep=0.005, integrator="implicitfast", control_period=0.1,
     shoulder_targets_deg=[-60.0, 0.0, 60.0], hip_targets_deg=[-90.0, 0.0, 45.0],
-    reward="height", bar_angle_bins=12, velocity_sign=True, include_posture=True,
+    reward="height", state_angle="hands", bar_angle_bins=12, velocity_sign=True,
+    bar_speed_edges=[], include_posture=True,
     episode_steps=1000, episodes=100, random_episodes=1, greedy_evaluations=0,
 )  # fmt: skip
 

@@ -23,7 +23,9 @@ def test_grid_expands_and_single_candidates_pass_through():
     ("spec", "message"),
     [
         ({"candidates": [{"grid": {"bar_mass": [1.0]}}]}, "unknown parameter 'bar_mass'"),
-        ({"candidates": [{"timestep": 0.001}]}, "unknown parameter 'timestep'"),
+        ({"candidates": [{"integrator": "Euler"}]}, "unknown parameter 'integrator'"),
+        ({"candidates": [{"state_angle": "hips"}]}, "state_angle='hips' is not one of"),
+        ({"candidates": [{"include_posture": 1}]}, "include_posture=1 is not one of"),
         ({"candidates": [{"grid": {"servo_kp": []}}]}, "servo_kp has an empty range"),
         ({"candidates": [{"hip_targets_deg": []}]}, "hip_targets_deg has an empty list"),
         ({"candidates": [{"servo_torque_limit": 5.0}]}, "servo_torque_limit=5.0 is out of range"),

@@ -582,3 +582,20 @@ def test_unknown_reconstruction_options_are_refused_naming_the_key(overrides, me
     with pytest.raises(Exception) as error:  # ConfigError, or Hydra's for a mistyped key
         to_trial(compose(["task=giant_swing", *overrides]))
     assert message in str(error.value)
+
+
+def test_ucb_q_aspiration_reading_is_global_shifted_so_it_acts_the_same():
+    # Within a state the aspiration mapping is the global one shifted by a constant, and
+    # UCB1-Tuned's argmax (mean, and variance of p) is shift-invariant: the two readings
+    # act alike, so a tuning grid must not count them as two configurations.
+    rng = np.random.default_rng(5)
+    agents = [agent_for(UCBQConfig(normalize=n), n_trials=4, n_states=3, n_actions=3)
+              for n in ("global", "aspiration")]  # fmt: skip
+    s = rng.integers(3, size=4)
+    for _ in range(300):
+        actions = [agent.act(s) for agent in agents]
+        np.testing.assert_array_equal(actions[0], actions[1])
+        r, s_next = rng.random(4), rng.integers(3, size=4)
+        for agent in agents:
+            agent.update(s, actions[0], r, s_next)
+        s = s_next

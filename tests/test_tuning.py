@@ -139,3 +139,19 @@ def test_selection_file_round_trip(tmp_path):
              "--output", str(tmp_path / "bad.yaml")]
         )  # fmt: skip
     assert not (tmp_path / "bad.yaml").exists()
+
+
+def test_no_group_counts_two_readings_that_act_alike(config):
+    # UCB-Q's normalize=aspiration acts exactly as global (test_td_agents): a group holding
+    # both, otherwise equal, would try fewer configurations than it claims.
+    plan = Plan(config, "smoke", validate=False)
+    experiment = plan.experiments["swing_tuning"]
+    for group, names in experiment.tuning_groups.items():
+        resolved = []
+        for name in names:
+            overrides = sorted(experiment.conditions[name])
+            if group == "ucb_q":
+                overrides = [o.replace("normalize=aspiration", "normalize=global")
+                             for o in overrides]  # fmt: skip
+            resolved.append(tuple(overrides))
+        assert len(set(resolved)) == len(resolved), group

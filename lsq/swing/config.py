@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from lsq.validation import ConfigError, check_choice, check_range
 
 REWARDS = ("height", "rotation")
+STATE_ANGLES = ("hands", "toe")
 INTEGRATORS = ("implicitfast", "RK4", "implicit", "Euler")  # MuJoCo's option/integrator
 MAX_TIMESTEP = 0.02  # s: the largest physics step of the timestep study (docs/giant_swing.md)
 
@@ -53,8 +54,14 @@ class GiantSwingTaskConfig:
     hip_targets_deg: list[float] = field(default_factory=lambda: [-90.0, 0.0, 45.0])
     reward: str = "height"
     # Tabular state: bar-angle bins x sign of its velocity x (optionally) current posture.
+    # ``state_angle``: the angle those bins and that sign are of: ``hands`` (the hands' hinge
+    # on the bar) or ``toe`` (the bar-to-toe line: the whole body's swing phase).
+    state_angle: str = "hands"
     bar_angle_bins: int = 12
     velocity_sign: bool = True
+    # Classes of the bar's speed |velocity| (rad/s edges, increasing; empty: none): the
+    # "dynamic information" Hara et al. (2011) embed in the giant-swing robot's state.
+    bar_speed_edges: list[float] = field(default_factory=list)
     include_posture: bool = True
     # Protocol: control steps per episode, episodes per trial, leading random episodes.
     episode_steps: int = 1000
@@ -89,7 +96,13 @@ class GiantSwingTaskConfig:
             for value in values:
                 check_range(f"task.{key}", value, -180.0, 180.0)
         check_choice("task.reward", self.reward, REWARDS)
+        check_choice("task.state_angle", self.state_angle, STATE_ANGLES)
         check_range("task.bar_angle_bins", self.bar_angle_bins, 1, 360)
+        edges = list(self.bar_speed_edges)
+        for value in edges:
+            check_range("task.bar_speed_edges", value, 0.0, 1000.0, low_open=True)
+        if any(b <= a for a, b in zip(edges, edges[1:], strict=False)):
+            raise ConfigError(f"task.bar_speed_edges={edges!r} must be strictly increasing")
         check_range("task.episode_steps", self.episode_steps, 1, None)
         check_range("task.episodes", self.episodes, 1, None)
         check_range("task.random_episodes", self.random_episodes, 0, self.episodes)

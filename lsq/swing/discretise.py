@@ -1,14 +1,18 @@
-"""The tabular agents' state: uniform bins of the bar angle, its velocity's sign, the posture.
+"""The tabular agents' state: uniform bins of the bar angle, its velocity's sign and speed,
+the posture.
 
 State index, for ``n`` bar-angle bins, ``v`` velocity classes (2 with ``velocity_sign``,
-else 1) and ``p`` postures (the number of actions with ``include_posture``, else 1)::
+else 1), ``k`` speed classes (``len(bar_speed_edges) + 1``) and ``p`` postures (the number
+of actions with ``include_posture``, else 1)::
 
-    state = (angle_bin * v + velocity_class) * p + posture
+    state = ((angle_bin * v + velocity_class) * k + speed_class) * p + posture
 
 ``angle_bin = floor((wrap(angle) + pi) / (2 pi) * n)`` with ``wrap`` onto [-pi, pi), so
 bin 0 starts at the top (angle -pi) and, for even ``n``, hanging still (angle 0) lies at
 the lower edge of bin ``n / 2``; ``velocity_class`` is 1 for a non-negative bar velocity
-and 0 for a negative one; ``posture`` is the last discrete action taken.
+and 0 for a negative one; ``speed_class`` is the number of edges of ``bar_speed_edges``
+(rad/s, increasing) at or below |bar velocity| (0 .. k - 1: "dynamic information in the
+state", Hara et al. 2011); ``posture`` is the last discrete action taken.
 """
 
 from __future__ import annotations
@@ -28,6 +32,11 @@ def n_velocity_classes(cfg: GiantSwingTaskConfig) -> int:
     return 2 if cfg.velocity_sign else 1
 
 
+def n_speed_classes(cfg: GiantSwingTaskConfig) -> int:
+    """Return the number of bar-speed classes (1 when ``bar_speed_edges`` is empty)."""
+    return len(cfg.bar_speed_edges) + 1
+
+
 def n_postures(cfg: GiantSwingTaskConfig) -> int:
     """Return the number of posture values in the state (1 when it is left out)."""
     return n_actions(cfg) if cfg.include_posture else 1
@@ -35,7 +44,32 @@ def n_postures(cfg: GiantSwingTaskConfig) -> int:
 
 def n_states(cfg: GiantSwingTaskConfig) -> int:
     """Return the number of discrete states."""
-    return cfg.bar_angle_bins * n_velocity_classes(cfg) * n_postures(cfg)
+    return cfg.bar_angle_bins * n_velocity_classes(cfg) * n_speed_classes(cfg) * n_postures(cfg)
+
+
+def toe_angle(qpos: np.ndarray, lengths) -> tuple[np.ndarray, np.ndarray]:
+    """Return the angle of the bar-to-toe line (0 hanging down, the bar angle's sense) and
+    the (u, w) components it is ``atan2`` of, from the joint angles ``qpos`` [..., 3]
+    (hands, shoulder, hip) and the link lengths (arms, torso, legs):
+    u = sum_k l_k sin(phi_k), w = sum_k l_k cos(phi_k), phi_k = q_1 + ... + q_k."""
+    phi = np.cumsum(np.asarray(qpos, dtype=float), axis=-1)
+    lengths = np.asarray(lengths, dtype=float)
+    u = (lengths * np.sin(phi)).sum(axis=-1)
+    w = (lengths * np.cos(phi)).sum(axis=-1)
+    return np.arctan2(u, w), (u, w)
+
+
+def toe_angle_rate(qpos: np.ndarray, qvel: np.ndarray, lengths) -> np.ndarray:
+    """Return d/dt of ``toe_angle``: (w du/dt - u dw/dt) / (u^2 + w^2), with
+    du/dt = sum_k l_k cos(phi_k) dphi_k/dt and dw/dt = -sum_k l_k sin(phi_k) dphi_k/dt."""
+    phi = np.cumsum(np.asarray(qpos, dtype=float), axis=-1)
+    dphi = np.cumsum(np.asarray(qvel, dtype=float), axis=-1)
+    lengths = np.asarray(lengths, dtype=float)
+    u = (lengths * np.sin(phi)).sum(axis=-1)
+    w = (lengths * np.cos(phi)).sum(axis=-1)
+    du = (lengths * np.cos(phi) * dphi).sum(axis=-1)
+    dw = -(lengths * np.sin(phi) * dphi).sum(axis=-1)
+    return (w * du - u * dw) / (u * u + w * w)
 
 
 def wrap_angle(angle):
@@ -56,6 +90,10 @@ def discretise(cfg: GiantSwingTaskConfig, bar_angle, bar_velocity, posture) -> n
     state = angle_bin(cfg, bar_angle)
     if cfg.velocity_sign:
         state = state * 2 + (np.asarray(bar_velocity) >= 0)
+    if cfg.bar_speed_edges:
+        edges = np.asarray(cfg.bar_speed_edges, dtype=float)
+        speed = np.searchsorted(edges, np.abs(np.asarray(bar_velocity, dtype=float)), "right")
+        state = state * n_speed_classes(cfg) + speed
     if cfg.include_posture:
         state = state * n_actions(cfg) + np.asarray(posture, dtype=np.int64)
     return state
@@ -68,6 +106,8 @@ class Discretiser:
         self._bins = cfg.bar_angle_bins
         self._velocity_sign = cfg.velocity_sign
         self._postures = n_actions(cfg) if cfg.include_posture else 0
+        self._speed_edges = np.asarray(cfg.bar_speed_edges, dtype=float)
+        self._speed = np.empty(n_trials, dtype=np.int64)
         self._scratch = np.empty(n_trials)
         self._index = np.empty(n_trials, dtype=np.int64)
         self._flag = np.empty(n_trials, dtype=bool)
@@ -85,6 +125,11 @@ class Discretiser:
             np.greater_equal(bar_velocity, 0.0, out=self._flag)
             np.multiply(out, 2, out=out)
             np.add(out, self._flag, out=out)
+        if len(self._speed_edges):
+            np.abs(bar_velocity, out=x)
+            self._speed[...] = np.searchsorted(self._speed_edges, x, "right")
+            np.multiply(out, len(self._speed_edges) + 1, out=out)
+            np.add(out, self._speed, out=out)
         if self._postures:
             np.multiply(out, self._postures, out=out)
             np.add(out, posture, out=out)

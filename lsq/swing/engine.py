@@ -22,7 +22,7 @@ import numpy as np
 from mujoco import rollout
 
 from lsq.swing.config import GiantSwingTaskConfig
-from lsq.swing.discretise import Discretiser, n_actions, n_states
+from lsq.swing.discretise import Discretiser, n_actions, n_states, toe_angle, toe_angle_rate
 from lsq.swing.domain import (
     ROTATION_SPEED,
     get_model_and_assets,
@@ -108,6 +108,11 @@ class LockstepEngine:
         self._rotation_scale = 1.0 / (ROTATION_SPEED * cfg.control_period)
         self._height = cfg.reward == "height"
         self._discretise = Discretiser(cfg, n_trials)
+        self._toe_state = cfg.state_angle == "toe"
+        self._qpos_slice = slice(self._qpos, self._qpos + 3)
+        self._qvel_slice = slice(self._qvel, self._qvel + 3)
+        self.state_angle = np.zeros(n_trials)  # the angle and rate the state is built from
+        self.state_rate = np.zeros(n_trials)
         self._initial_action = initial_action(cfg)
         # Preallocated buffers: the inner loop allocates nothing.
         self.state = np.zeros((n_trials, nstate))
@@ -149,6 +154,8 @@ class LockstepEngine:
         out.bar_angle[...] = 0.0
         out.bar_velocity[...] = 0.0
         out.rewards[...] = 0.0
+        self.state_angle[...] = 0.0
+        self.state_rate[...] = 0.0
         self._discretise(out.bar_angle, out.bar_velocity, self._posture, out.states)
         return out.states.copy()
 
@@ -177,7 +184,14 @@ class LockstepEngine:
         np.copyto(out.bar_angle, self.state[:, self._bar_qpos])
         np.copyto(out.bar_velocity, self.state[:, self._bar_qvel])
         self._reward(out)
-        self._discretise(out.bar_angle, out.bar_velocity, self._posture, out.states)
+        if self._toe_state:
+            qpos, qvel = self.state[:, self._qpos_slice], self.state[:, self._qvel_slice]
+            self.state_angle[...] = toe_angle(qpos, self._lengths)[0]
+            self.state_rate[...] = toe_angle_rate(qpos, qvel, self._lengths)
+        else:
+            np.copyto(self.state_angle, out.bar_angle)
+            np.copyto(self.state_rate, out.bar_velocity)
+        self._discretise(self.state_angle, self.state_rate, self._posture, out.states)
         return out
 
     def toe_height(self) -> np.ndarray:

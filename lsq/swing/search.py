@@ -70,11 +70,20 @@ KNOBS = {
     "shoulder_targets_deg": (-150.0, 150.0),  # each target, deg
     "hip_targets_deg": (-150.0, 150.0),  # each target, deg
     "bar_angle_bins": (4, 36),
+    "timestep": (0.0025, 0.02),  # s, physics step (a control period must be a multiple)
+    "bar_speed_edges": (0.5, 50.0),  # each edge, rad/s (the state's speed classes)
     # the baseline's own parameters (criterion 5: "with parameters tuned on tuning seeds"),
     # epsilon-greedy Q-learning's defaults otherwise (config/hydra/agent/q_egreedy.yaml)
     "agent.alpha": (0.01, 1.0),
     "agent.gamma": (0.5, 0.999),
     "agent.epsilon": (0.0, 0.5),
+}
+# categorical knobs: the values each may take (third pass: the tabular state and the reward)
+CHOICES = {
+    "state_angle": ("hands", "toe"),
+    "include_posture": (True, False),
+    "velocity_sign": (True, False),
+    "reward": ("height", "rotation"),
 }
 AGENT_DEFAULTS = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.1}
 # the parameters the search departs from: the domain before the search, every knob pinned
@@ -109,6 +118,10 @@ COLUMNS = [
 
 
 def _check_value(key: str, value) -> None:
+    if key in CHOICES:
+        if value not in CHOICES[key] or type(value) is not type(CHOICES[key][0]):
+            raise ConfigError(f"search: {key}={value!r} is not one of {list(CHOICES[key])}")
+        return
     low, high = KNOBS[key]
     values = value if isinstance(value, list) else [value]
     if isinstance(value, list) and not value:
@@ -116,6 +129,10 @@ def _check_value(key: str, value) -> None:
     for v in values:
         if not isinstance(v, (int, float)) or not low <= v <= high:
             raise ConfigError(f"search: {key}={value!r} is out of range [{low}, {high}]")
+
+
+def _names() -> list[str]:
+    return sorted([*KNOBS, *CHOICES])
 
 
 def candidates(spec: dict) -> list[dict]:
@@ -133,8 +150,8 @@ def candidates(spec: dict) -> list[dict]:
             if not grid:
                 raise ConfigError("search spec: grid is empty")
             for key, values in grid.items():
-                if key not in KNOBS:
-                    raise ConfigError(f"search: unknown parameter {key!r} (knobs: {sorted(KNOBS)})")
+                if key not in KNOBS and key not in CHOICES:
+                    raise ConfigError(f"search: unknown parameter {key!r} (knobs: {_names()})")
                 if not isinstance(values, list) or not values:
                     raise ConfigError(f"search: {key} has an empty range")
             keys = list(grid)
@@ -145,8 +162,8 @@ def candidates(spec: dict) -> list[dict]:
             out.append(dict(item))
     for candidate in out:
         for key, value in candidate.items():
-            if key not in KNOBS:
-                raise ConfigError(f"search: unknown parameter {key!r} (knobs: {sorted(KNOBS)})")
+            if key not in KNOBS and key not in CHOICES:
+                raise ConfigError(f"search: unknown parameter {key!r} (knobs: {_names()})")
             _check_value(key, value)
     return out
 
@@ -159,9 +176,14 @@ def distance(
     total = 0.0
     for key, value in (agent or {}).items():
         total += abs(math.log(max(value, 1e-4) / max(AGENT_DEFAULTS[key], 1e-4)))
-    for key in [k for k in KNOBS if not k.startswith("agent.")]:
+    for key in CHOICES:
+        total += float(getattr(cfg, key) != getattr(today, key))
+    # the physics step is numerics, not the robot: it adds nothing to the distance
+    for key in [k for k in KNOBS if not k.startswith("agent.") and k != "timestep"]:
         a, b = getattr(cfg, key), getattr(today, key)
-        if isinstance(a, list):
+        if isinstance(a, list) and not b:  # speed edges: 1 for adding speed classes at all
+            total += float(bool(a))
+        elif isinstance(a, list):
             if len(a) != len(b):
                 total += 1.0 + sum(abs(x) for x in a) / 90.0
             else:
@@ -298,7 +320,7 @@ def run(spec: dict, out: Path, *, log=print, **sizes) -> list[dict]:
             continue
         task = {k: v for k, v in changes.items() if not k.startswith("agent.")}
         agent = {k[len("agent.") :]: v for k, v in changes.items() if k.startswith("agent.")}
-        cfg = replace(TODAY, **base, **task)
+        cfg = replace(TODAY, **{**base, **task})
         row = {"candidate": len(rows), "changes": key, "distance": distance(cfg, agent=agent)}
         agent_cfg = QEpsilonGreedyConfig(**agent) if agent else None
         row.update(evaluate(cfg, agent=agent_cfg, **sizes))

@@ -24,8 +24,10 @@ control_period: 0.1          # s, one action held per period; GIANT_SWING.md, pa
 shoulder_targets_deg: [-60.0, 0.0, 60.0]   # shoulder servo targets of the 3 x 3 action grid
 hip_targets_deg: [-90.0, 0.0, 45.0]        # hip servo targets of the 3 x 3 action grid
 reward: height               # height: (z_toe + L) / 2L (paper); rotation: forward progress
+state_angle: hands           # the angle the state's bins and sign are of: hands (hinge on the bar) | toe (bar-to-toe line)
 bar_angle_bins: 12           # uniform bins of the bar angle; paper's coarse state (METHODS 3)
 velocity_sign: true          # add the sign of the bar velocity to the state
+bar_speed_edges: []          # rad/s, increasing: speed classes of the state's angle rate (empty: none)
 include_posture: true        # add the current posture (last action) to the state
 episode_steps: 1000          # control steps per episode; initial state restored (paper)
 episodes: 100                # episodes per trial; every curve has reached its plateau by 100 (docs)
