@@ -20,6 +20,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import time
 
 import mujoco
@@ -39,6 +40,10 @@ LEARNED_AT_END = 0.6  # criterion 5: fraction of trials in a giant swing at the 
 MIN_FIRST_GIANT_SWING = 5  # criterion 5: median first giant-swing episode, at least
 MIN_LEARNING_TRIALS = 20  # criterion 5 is judged on at least this many trials
 PAPER_EPISODES = 100  # criterion 5's protocol: 100 episodes of 1000 steps (docs)
+# Criterion 5's baseline: epsilon-greedy Q-learning with the parameters the calibration
+# search tuned for the default domain on its own seeds (SEARCH_SEED; docs/giant_swing.md,
+# third pass); the rest are QEpsilonGreedyConfig's defaults.  ``--agent`` replaces them.
+CRITERION_5_AGENT = {"epsilon": 0.1, "alpha": 0.1, "gamma": 0.9}
 
 
 def _random_actions(rngs: list[np.random.Generator], n_actions: int) -> np.ndarray:
@@ -253,7 +258,7 @@ def learnability(
     seed: int = TUNING_SEED,
     threads: int = 1,
 ) -> dict:
-    """Criterion 5: epsilon-greedy Q-learning (``agent``, default QEpsilonGreedyConfig())
+    """Criterion 5: epsilon-greedy Q-learning (``agent``, default CRITERION_5_AGENT's)
     for ``episodes`` (default PAPER_EPISODES) of ``episode_steps`` from hanging still, the
     first random (the paper's protocol, whatever ``cfg``'s);
     return giant_swing_at_end, the median first_giant_swing_episode (censored at
@@ -268,7 +273,7 @@ def learnability(
     from lsq.td.config import QEpsilonGreedyConfig
     from lsq.td.learn import run_chunk
 
-    agent = agent or QEpsilonGreedyConfig()
+    agent = agent or QEpsilonGreedyConfig(**CRITERION_5_AGENT)
     # the paper's protocol, whatever the experiment's (e.g. a sensitivity sweep's 40 episodes)
     task = replace(
         cfg,
@@ -329,6 +334,11 @@ def main(argv=None) -> None:
         help="a JSON list of a trial's Hydra overrides (as python -m lsq.trial takes them): "
         "calibrate its task instead of the defaults",
     )
+    parser.add_argument(
+        "--agent",
+        help="criterion 5's epsilon-greedy parameters as JSON, e.g. '{\"epsilon\": 0.1}' "
+        "(default: CRITERION_5_AGENT, the calibration search's)",
+    )
     parser.add_argument("--json", help="also write criteria 1-3 and 5 to this JSON file")
     parser.add_argument(
         "--search",
@@ -343,10 +353,14 @@ def main(argv=None) -> None:
 
         search.main(["--spec", args.search, "--out", args.search_out])
         return
+    from lsq.td.config import QEpsilonGreedyConfig
+
+    try:  # before anything runs
+        agent = QEpsilonGreedyConfig(**{**CRITERION_5_AGENT, **json.loads(args.agent or "{}")})
+    except (ValueError, TypeError) as error:
+        parser.error(f"--agent {args.agent!r}: {error}")
     cfg = GiantSwingTaskConfig()
     if args.overrides:
-        import json
-
         from lsq import config as lsq_config
 
         lsq_config.register()
@@ -374,6 +388,7 @@ def main(argv=None) -> None:
     if not args.skip_learnable:
         learnable = learnability(
             cfg,
+            agent=agent,
             trials=3 if small else args.learn_trials,
             episodes=3 if small else None,
             episode_steps=100 if small else 1000,
@@ -381,8 +396,6 @@ def main(argv=None) -> None:
         )
         print("5 learned by epsilon-greedy Q-learning:", learnable)
     if args.json:
-        import json
-
         from lsq.io import write_text
 
         results = {
@@ -426,7 +439,10 @@ def criteria(stability: dict, randomness: dict, controller: dict, learnable: dic
             ),
         },
     }
-    keys = ("trials", "episodes", "seed", "giant_swing_at_end", "median_first_giant_swing_episode")
+    keys = (
+        "trials", "episodes", "seed", "agent", "giant_swing_at_end",
+        "median_first_giant_swing_episode",
+    )  # fmt: skip
     out["learnable"] = (
         {"passed": None}
         if learnable is None
