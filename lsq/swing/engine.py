@@ -1,58 +1,42 @@
-"""Lockstep engine: many giant-swing trials stepped together, MuJoCo running them in C.
+"""The giant-swing domain of the lockstep engine (``lsq.engine``), and its engine.
 
-All trials of a chunk share one state array ``[n_trials, nstate]`` (MuJoCo's
-mjSTATE_FULLPHYSICS rows: time, qpos, qvel).  Each control step, the discrete actions
-become servo targets held for the control period, ``mujoco.rollout`` advances every trial
-by ``substeps`` physics steps on a persistent thread pool (one MjData per thread), and
-reward and discretisation are computed vectorised from the new state.
+``GiantSwingDomain`` tells the generic engine what the giant swing is: its MJCF
+(``lsq.swing.domain``), the servo targets of each discrete posture action, the start
+(hanging still, every servo target 0), the reward (normalised toe height, or forward
+bar rotation) and the discretisation (``lsq.swing.discretise``); the metrics' angle is
+the bar angle.  ``LockstepEngine(cfg, n_trials, threads=...)`` is the generic engine
+with this domain; its import path and results are those of the engine before the
+split (``tests/test_swing_engine.py``).
 
 Equivalence: a trial's trajectory is bitwise the one the dm_control ``Environment`` of
 ``lsq.swing.domain.load`` produces for the same actions (``tests/test_swing_engine.py``
 checks the states bitwise and the rewards to 1e-12), and it does not depend on the other
-trials of the chunk, on the chunk size or on the thread count (each rollout is
-independent and every vectorised operation is elementwise).
+trials of the chunk, on the chunk size or on the thread count.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import mujoco
 import numpy as np
-from mujoco import rollout
 
+from lsq import engine as lockstep
+from lsq.engine import (  # noqa: F401  (the names this module has always exported)
+    CONTROL_SPEC,
+    MAX_ABS_STATE,
+    STATE_SPEC,
+    SimulationDiverged,
+    StepOutcome,
+    state_offsets,
+)
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.discretise import Discretiser, n_actions, n_states
 from lsq.swing.domain import (
+    JOINTS,
     ROTATION_SPEED,
     get_model_and_assets,
     initial_action,
     posture_targets,
 )
-
-STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS.value
-CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL.value
-# A state this large is diverged (no real swing gets near); MuJoCo itself warns at 1e10.
-MAX_ABS_STATE = 1e6
-
-
-class SimulationDiverged(RuntimeError):
-    """MuJoCo produced NaN, a huge value or a warning in one trial (the message names which)."""
-
-    def __init__(self, trial: int, step: int, detail: str = ""):
-        self.trial = trial
-        self.step = step
-        super().__init__(f"simulation diverged in trial {trial} at control step {step} {detail}")
-
-
-@dataclass
-class StepOutcome:
-    """What one control step of every trial produced (arrays are [n_trials], reused per step)."""
-
-    states: np.ndarray  # int64 discrete state after the step
-    rewards: np.ndarray  # float reward of the step, in [0, 1]
-    bar_angle: np.ndarray  # unwrapped bar angle after the step (rad)
-    bar_velocity: np.ndarray  # bar angular velocity after the step (rad/s)
 
 
 def build_model(cfg: GiantSwingTaskConfig) -> mujoco.MjModel:
@@ -60,19 +44,92 @@ def build_model(cfg: GiantSwingTaskConfig) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(*get_model_and_assets(cfg))
 
 
-def state_offsets(model: mujoco.MjModel) -> dict[str, int]:
-    """Return the column of time, qpos and qvel in a mjSTATE_FULLPHYSICS row."""
-    time = mujoco.mjtState.mjSTATE_TIME.value
-    qpos = mujoco.mjtState.mjSTATE_QPOS.value
-    return {
-        "time": 0,
-        "qpos": mujoco.mj_stateSize(model, time),
-        "qvel": mujoco.mj_stateSize(model, time | qpos),
-    }
+class GiantSwingDomain:
+    """The giant swing for ``n_trials`` trials: model, controls, reward, discretiser.
+
+    Reward (in [0, 1]): ``height``: (z_toe + L) / (2 L) with z_toe = -sum_k l_k
+    cos(theta_1 + ... + theta_k) (relative angles, 0 straight down) and L the body
+    length; ``rotation``: (theta_bar - theta_bar,previous) / (ROTATION_SPEED x period).
+    """
+
+    has_target = False
+    joints = JOINTS  # the hinges whose qpos/qvel a recorded trajectory holds
+
+    def __init__(self, cfg: GiantSwingTaskConfig, n_trials: int):
+        self.cfg = cfg
+        self.model = build_model(cfg)
+        self.substeps = cfg.substeps
+        self.control_period = cfg.control_period
+        self.n_states = n_states(cfg)
+        self.n_actions = n_actions(cfg)
+        self.controls = posture_targets(cfg)
+        offsets = state_offsets(self.model)
+        qpos, qvel = offsets["qpos"], offsets["qvel"]
+        hands = self.model.joint("hands")
+        self._bar_qpos = qpos + int(hands.qposadr[0])
+        self._bar_qvel = qvel + int(hands.dofadr[0])
+        order = [self.model.joint(name).qposadr[0] for name in ("hands", "shoulder", "hip")]
+        self._link_qpos = [qpos + int(i) for i in order]
+        self._lengths = (cfg.arm_length, cfg.torso_length, cfg.leg_length)
+        self._body_length = cfg.body_length
+        self._rotation_scale = 1.0 / (ROTATION_SPEED * cfg.control_period)
+        self._height = cfg.reward == "height"
+        self._discretise = Discretiser(cfg, n_trials)
+        self._initial_action = initial_action(cfg)
+        self._posture = np.empty(n_trials, dtype=np.int64)
+        self._previous_angle = np.empty(n_trials)
+        self._scratch = np.empty(n_trials)
+        self._scratch2 = np.empty(n_trials)
+
+    def draw_initial(self, rngs) -> None:
+        """Return the episode's initial state: None, always hanging still (draws nothing)."""
+        return None
+
+    def reset(self, state: np.ndarray, out: StepOutcome, initial=None) -> None:
+        """Hanging still: every angle, velocity and servo target 0 (``initial`` unused)."""
+        if initial is not None:
+            raise ValueError("the giant swing always starts hanging still (no initial state)")
+        self._posture[...] = self._initial_action
+        out.angle[...] = 0.0
+        out.velocity[...] = 0.0
+        out.rewards[...] = 0.0
+        self._discretise(out.angle, out.velocity, self._posture, out.states)
+
+    def observe(self, state: np.ndarray, actions: np.ndarray, out: StepOutcome) -> None:
+        """Fill ``out`` from the state rows reached by ``actions`` (the new posture)."""
+        np.copyto(self._previous_angle, out.angle)
+        np.copyto(self._posture, actions)
+        np.copyto(out.angle, state[:, self._bar_qpos])
+        np.copyto(out.velocity, state[:, self._bar_qvel])
+        self._reward(state, out)
+        self._discretise(out.angle, out.velocity, self._posture, out.states)
+
+    def toe_height(self, state: np.ndarray, height: np.ndarray) -> None:
+        """Write each trial's toe height above the bar (m) into ``height``."""
+        # z_toe = -sum_k l_k cos(theta_1 + ... + theta_k): angles are relative, 0 = straight down.
+        angle, term = self._scratch, self._scratch2
+        height[...] = 0.0
+        angle[...] = 0.0
+        for column, length in zip(self._link_qpos, self._lengths, strict=True):
+            np.add(angle, state[:, column], out=angle)
+            np.cos(angle, out=term)
+            term *= length
+            height -= term
+
+    def _reward(self, state: np.ndarray, out: StepOutcome) -> None:
+        r = out.rewards
+        if self._height:
+            self.toe_height(state, r)
+            r += self._body_length
+            r *= 1.0 / (2 * self._body_length)
+        else:
+            np.subtract(out.angle, self._previous_angle, out=r)
+            r *= self._rotation_scale
+        np.clip(r, 0.0, 1.0, out=r)
 
 
-class LockstepEngine:
-    """Steps ``n_trials`` giant-swing trials in lockstep; see the module docstring.
+class LockstepEngine(lockstep.LockstepEngine):
+    """Steps ``n_trials`` giant-swing trials in lockstep (``lsq.engine.LockstepEngine``).
 
     ``reset()`` puts every trial hanging still and returns the discrete states;
     ``step(actions)`` applies one discrete action per trial for one control period and
@@ -83,146 +140,15 @@ class LockstepEngine:
     def __init__(self, cfg: GiantSwingTaskConfig, n_trials: int, *, threads: int = 1):
         if n_trials < 1 or threads < 1:
             raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
+        super().__init__(GiantSwingDomain(cfg, n_trials), n_trials, threads=threads)
         self.cfg = cfg
-        self.n_trials = n_trials
-        self.threads = threads
-        self.n_states = n_states(cfg)
-        self.n_actions = n_actions(cfg)
-        self.model = build_model(cfg)
-        self.substeps = cfg.substeps
-        self.targets = posture_targets(cfg)
-        self._data = [mujoco.MjData(self.model) for _ in range(threads)]
-        self._models = [self.model] * n_trials
-        self._pool = rollout.Rollout(nthread=threads if threads > 1 else 0)
-        self._chunk = -(-n_trials // (2 * threads))  # few tasks: little dispatch overhead
-        nstate = mujoco.mj_stateSize(self.model, STATE_SPEC)
-        offsets = state_offsets(self.model)
-        self._qpos, self._qvel = offsets["qpos"], offsets["qvel"]
-        hands = self.model.joint("hands")
-        self._bar_qpos = self._qpos + int(hands.qposadr[0])
-        self._bar_qvel = self._qvel + int(hands.dofadr[0])
-        order = [self.model.joint(name).qposadr[0] for name in ("hands", "shoulder", "hip")]
-        self._link_qpos = [self._qpos + int(i) for i in order]
-        self._lengths = (cfg.arm_length, cfg.torso_length, cfg.leg_length)
-        self._body_length = cfg.body_length
-        self._rotation_scale = 1.0 / (ROTATION_SPEED * cfg.control_period)
-        self._height = cfg.reward == "height"
-        self._discretise = Discretiser(cfg, n_trials)
-        self._initial_action = initial_action(cfg)
-        # Preallocated buffers: the inner loop allocates nothing.
-        self.state = np.zeros((n_trials, nstate))
-        self._trajectory = np.empty((n_trials, self.substeps, nstate))
-        self._sensordata = np.empty((n_trials, self.substeps, 0))
-        self._control = np.empty((n_trials, self.substeps, self.model.nu))
-        self._ctrl = np.empty((n_trials, self.model.nu))
-        self._posture = np.empty(n_trials, dtype=np.int64)
-        self._previous_angle = np.empty(n_trials)
-        self._scratch = np.empty(n_trials)
-        self._scratch2 = np.empty(n_trials)
-        self._finite = np.empty((n_trials, nstate), dtype=bool)
-        self.step_count = 0
-        self.outcome = StepOutcome(
-            states=np.empty(n_trials, dtype=np.int64),
-            rewards=np.empty(n_trials),
-            bar_angle=np.empty(n_trials),
-            bar_velocity=np.empty(n_trials),
-        )
-
-    def close(self) -> None:
-        """Stops the thread pool."""
-        if self._pool is not None:
-            self._pool.close()
-            self._pool = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def reset(self) -> np.ndarray:
-        """Put every trial hanging still (all zero, servo targets 0); return the states."""
-        self.state[...] = 0.0
-        self._posture[...] = self._initial_action
-        self.step_count = 0
-        out = self.outcome
-        out.bar_angle[...] = 0.0
-        out.bar_velocity[...] = 0.0
-        out.rewards[...] = 0.0
-        self._discretise(out.bar_angle, out.bar_velocity, self._posture, out.states)
-        return out.states.copy()
-
-    def step(self, actions: np.ndarray) -> StepOutcome:
-        """Apply ``actions`` (int [n_trials]) for one control period; return the outcome."""
-        out = self.outcome
-        np.copyto(self._previous_angle, out.bar_angle)
-        np.take(self.targets, actions, axis=0, out=self._ctrl)
-        self._control[...] = self._ctrl[:, None, :]
-        self._pool.rollout(
-            self._models,
-            self._data,
-            self.state,
-            self._control,
-            control_spec=CONTROL_SPEC,
-            skip_checks=True,
-            nstep=self.substeps,
-            state=self._trajectory,
-            sensordata=self._sensordata,
-            chunk_size=self._chunk,
-        )
-        np.copyto(self.state, self._trajectory[:, -1, :])
-        self.step_count += 1
-        self._check(self.state)
-        np.copyto(self._posture, actions)
-        np.copyto(out.bar_angle, self.state[:, self._bar_qpos])
-        np.copyto(out.bar_velocity, self.state[:, self._bar_qvel])
-        self._reward(out)
-        self._discretise(out.bar_angle, out.bar_velocity, self._posture, out.states)
-        return out
+        self.targets = self.domain.controls
 
     def toe_height(self) -> np.ndarray:
         """Return each trial's toe height above the bar (m), by the chain's kinematics."""
         height = np.zeros(self.n_trials)
-        self._toe_height(height)
+        self.domain.toe_height(self.state, height)
         return height
-
-    def _toe_height(self, height: np.ndarray) -> None:
-        # z_toe = -sum_k l_k cos(theta_1 + ... + theta_k): angles are relative, 0 = straight down.
-        angle, term = self._scratch, self._scratch2
-        height[...] = 0.0
-        angle[...] = 0.0
-        for column, length in zip(self._link_qpos, self._lengths, strict=True):
-            np.add(angle, self.state[:, column], out=angle)
-            np.cos(angle, out=term)
-            term *= length
-            height -= term
-
-    def _reward(self, out: StepOutcome) -> None:
-        r = out.rewards
-        if self._height:
-            self._toe_height(r)
-            r += self._body_length
-            r *= 1.0 / (2 * self._body_length)
-        else:
-            np.subtract(out.bar_angle, self._previous_angle, out=r)
-            r *= self._rotation_scale
-        np.clip(r, 0.0, 1.0, out=r)
-
-    def _check(self, state: np.ndarray) -> None:
-        # rollout stops a trial at MuJoCo's first warning (NaN, Inf or > 1e10), leaving the
-        # time short of the period's end, and a diverged trial holds NaN or huge values.
-        np.isfinite(state, out=self._finite)
-        ok = self._finite.all(axis=1)
-        ok &= np.abs(state[:, 1:]).max(axis=1) < MAX_ABS_STATE
-        expected_time = self.step_count * self.cfg.control_period
-        ok &= state[:, 0] > expected_time - 0.5 * self.cfg.timestep
-        if not ok.all():
-            trial = int(np.flatnonzero(~ok)[0])
-            raise SimulationDiverged(trial, self.step_count, f"(state {state[trial].tolist()})")
-
-    def physics_state(self) -> np.ndarray:
-        """Return a copy of the MuJoCo state rows (time, qpos, qvel) of every trial."""
-        return self.state.copy()
 
 
 def open_loop_physics(
@@ -232,44 +158,10 @@ def open_loop_physics(
     threads: int = 1,
     periods_per_call: int = 50,
 ) -> np.ndarray:
-    """Roll out servo targets ``controls`` [n, control_steps, nu] open loop; return final states.
-
-    The physics-only baseline of the benchmark: the same model, threads and substeps as
-    the engine, but no agent and no per-step Python work (``periods_per_call`` control
-    periods per ``mujoco.rollout`` call).
-    """
+    """Roll out servo targets ``controls`` [n, control_steps, nu] open loop from hanging
+    still; return the final states (``lsq.engine.open_loop_physics``)."""
     model = build_model(cfg)
-    n, steps, nu = controls.shape
-    substeps = cfg.substeps
-    data = [mujoco.MjData(model) for _ in range(threads)]
-    nstate = mujoco.mj_stateSize(model, STATE_SPEC)
-    state = np.zeros((n, nstate))
-    per_call = min(periods_per_call, steps)
-    trajectory = np.empty((n, per_call * substeps, nstate))
-    sensordata = np.empty((n, per_call * substeps, 0))
-    control = np.empty((n, per_call * substeps, nu))
-    models = [model] * n
-    with rollout.Rollout(nthread=threads if threads > 1 else 0) as pool:
-        for start in range(0, steps, per_call):
-            count = min(per_call, steps - start)
-            if count != per_call:
-                trajectory = np.empty((n, count * substeps, nstate))
-                sensordata = np.empty((n, count * substeps, 0))
-                control = np.empty((n, count * substeps, nu))
-            control.reshape(n, count, substeps, nu)[...] = controls[
-                :, start : start + count, None, :
-            ]
-            pool.rollout(
-                models,
-                data,
-                state,
-                control,
-                control_spec=CONTROL_SPEC,
-                skip_checks=True,
-                nstep=count * substeps,
-                state=trajectory,
-                sensordata=sensordata,
-                chunk_size=-(-n // (2 * threads)),
-            )
-            state = np.ascontiguousarray(trajectory[:, -1, :])
-    return state
+    initial = np.zeros((controls.shape[0], mujoco.mj_stateSize(model, STATE_SPEC)))
+    return lockstep.open_loop_physics(
+        model, cfg.substeps, controls, initial, threads=threads, periods_per_call=periods_per_call
+    )

@@ -1,0 +1,87 @@
+"""The acrobot task's parameters: one dataclass, usable as a Hydra structured config.
+
+The physics and the reward are dm_control's (``dm_control.suite.acrobot``); this config
+chooses only what the suite leaves open: the suite task (its reward), the discrete
+torques, the tabular state, the protocol and what counts as a success.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from lsq.swing.config import GiantSwingTaskConfig
+from lsq.validation import ConfigError, check_choice, check_range
+
+# dm_control.suite.acrobot's tasks: swingup (dense tolerance of the tip to the target),
+# swingup_sparse (1 inside the target, 0 outside).
+SUITE_TASKS = ("swingup", "swingup_sparse")
+INITIAL_STATES = ("hanging", "random")  # hanging still (paper), or the suite's uniform start
+# The suite's control step: its Environment gets no control_timestep, so one control step
+# is one physics step, the MJCF's timestep of 0.01 s (tests/test_acrobot_engine.py checks
+# both against dm_control).
+SUITE_CONTROL_TIMESTEP = 0.01
+
+
+@dataclass
+class AcrobotTaskConfig:
+    """Suite task, discrete torques, discretisation, protocol and success of the acrobot."""
+
+    name: str = "acrobot"
+    suite_task: str = "swingup"
+    # Discrete actions: elbow controls in the actuator's ctrlrange [-1, 1] (gear 2: N m x 2).
+    torques: list[float] = field(default_factory=lambda: [-1.0, 0.0, 1.0])
+    # Tabular state: uniform bins of the shoulder and the elbow angle (each wrapped onto
+    # [-pi, pi), 0 hanging straight down) x the signs of the two angular velocities.
+    shoulder_bins: int = 12
+    elbow_bins: int = 12
+    velocity_sign: bool = True
+    # Start of every episode: hanging still, or the suite's uniform random angles.
+    initial_state: str = "hanging"
+    # Success: the tip inside the suite's target sphere for this long without a break (s).
+    success_time: float = 0.1
+    # The stagnant-loop detector (lsq.swing.metrics): its window and longest period, in
+    # control steps (6 s and 3 s: the acrobot swings with a period of about 2-3 s).
+    loop_window: int = 600
+    loop_max_period: int = 300
+    # Protocol: control steps per episode, episodes per trial, leading random episodes,
+    # greedy evaluation episodes (as the giant swing's, lsq.td.learn).
+    episode_steps: int = 1000
+    episodes: int = 100
+    random_episodes: int = 1
+    greedy_evaluations: int = 0
+
+    def __post_init__(self) -> None:
+        check_choice("task.suite_task", self.suite_task, SUITE_TASKS)
+        torques = list(self.torques)
+        if not torques:
+            raise ConfigError("task.torques=[] is empty: give at least one elbow control")
+        for value in torques:
+            check_range("task.torques", value, -1.0, 1.0)
+        if len(set(torques)) != len(torques):
+            raise ConfigError(f"task.torques={torques!r} repeats a value")
+        check_range("task.shoulder_bins", self.shoulder_bins, 2, 360)
+        check_range("task.elbow_bins", self.elbow_bins, 2, 360)
+        check_choice("task.initial_state", self.initial_state, INITIAL_STATES)
+        check_range("task.success_time", self.success_time, 0.0, 1000.0, low_open=True)
+        check_range("task.loop_window", self.loop_window, 2, None)
+        check_range("task.loop_max_period", self.loop_max_period, 1, self.loop_window // 2)
+        check_range("task.episode_steps", self.episode_steps, 1, None)
+        check_range("task.episodes", self.episodes, 1, None)
+        check_range("task.random_episodes", self.random_episodes, 0, self.episodes)
+        check_range("task.greedy_evaluations", self.greedy_evaluations, 0, self.episodes)
+
+    @property
+    def control_period(self) -> float:
+        """Return the control step (s): the suite's, one physics step."""
+        return SUITE_CONTROL_TIMESTEP
+
+    @property
+    def success_steps(self) -> int:
+        """Return ``success_time`` in control steps (at least one)."""
+        return max(1, round(self.success_time / self.control_period))
+
+    # The same schedule of greedy evaluations as the giant swing's (one definition).
+    evaluated_after = GiantSwingTaskConfig.evaluated_after
+
+
+SCHEMAS = {"task": {"acrobot": AcrobotTaskConfig}}

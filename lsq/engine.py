@@ -1,0 +1,267 @@
+"""Lockstep engine: many trials of one MuJoCo domain stepped together, MuJoCo running them in C.
+
+All trials of a chunk share one state array ``[n_trials, nstate]`` (MuJoCo's
+mjSTATE_FULLPHYSICS rows: time, qpos, qvel, ...).  Each control step, the discrete
+actions become the domain's controls held for the control period, ``mujoco.rollout``
+advances every trial by ``substeps`` physics steps on a persistent thread pool (one
+MjData per thread), and the domain computes reward, discrete state and the metrics'
+angle vectorised from the new state rows.
+
+The engine knows nothing of a particular robot: a *domain* object (``Domain`` below)
+supplies the model, the action -> control table, the initial state, and what a state
+row means (reward, discretisation, the angle the metrics read).  ``lsq.swing.engine``
+(the giant swing) and ``lsq.acrobot.engine`` (dm_control's acrobot) are the two
+domains; each keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own that
+builds its domain and hands it here.
+
+Equivalence: a trial's trajectory is bitwise the one its domain's dm_control
+``Environment`` produces for the same actions (both domains' tests check the states
+bitwise and the rewards to 1e-12), and it does not depend on the other trials of the
+chunk, on the chunk size or on the thread count (each rollout is independent and every
+vectorised operation is elementwise).
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Protocol
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS.value
+CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL.value
+# A state this large is diverged (no real swing gets near); MuJoCo itself warns at 1e10.
+MAX_ABS_STATE = 1e6
+# The module of each task's domain: it exposes ``LockstepEngine(cfg, n_trials, threads=)``.
+DOMAINS = {"giant_swing": "lsq.swing.engine", "acrobot": "lsq.acrobot.engine"}
+
+
+class SimulationDiverged(RuntimeError):
+    """MuJoCo produced NaN, a huge value or a warning in one trial (the message names which)."""
+
+    def __init__(self, trial: int, step: int, detail: str = ""):
+        self.trial = trial
+        self.step = step
+        super().__init__(f"simulation diverged in trial {trial} at control step {step} {detail}")
+
+
+@dataclass
+class StepOutcome:
+    """What one control step of every trial produced (arrays are [n_trials], reused per step).
+
+    ``angle`` is the domain's metric angle (unwrapped, 0 hanging straight down: the
+    metrics count rotations and amplitudes of it); ``at_target`` is None for a domain
+    without a goal region, else whether each trial is in it after the step.
+    """
+
+    states: np.ndarray  # int64 discrete state after the step
+    rewards: np.ndarray  # float reward of the step, in [0, 1]
+    angle: np.ndarray  # the metric angle after the step (rad)
+    velocity: np.ndarray  # its rate after the step (rad/s)
+    at_target: np.ndarray | None = None  # bool, in the goal region after the step
+
+    @property
+    def bar_angle(self) -> np.ndarray:
+        """The giant swing's name of ``angle`` (its bar angle)."""
+        return self.angle
+
+    @property
+    def bar_velocity(self) -> np.ndarray:
+        """The giant swing's name of ``velocity``."""
+        return self.velocity
+
+
+class Domain(Protocol):
+    """What a domain supplies to the engine (one instance per engine: it may preallocate).
+
+    ``reset(state, out, initial)`` writes the initial state rows (zeroed by the engine)
+    and fills ``out`` for them; ``observe(state, actions, out)`` fills ``out`` (reward,
+    discrete state, angle, ...) from the state rows reached by ``actions``.  ``initial``
+    is a domain-specific array of initial positions or None (its default start).
+    """
+
+    model: mujoco.MjModel
+    substeps: int
+    control_period: float
+    n_states: int
+    n_actions: int
+    controls: np.ndarray  # [n_actions, nu]: the ctrl of each discrete action
+
+    def reset(self, state: np.ndarray, out: StepOutcome, initial) -> None: ...
+
+    def observe(self, state: np.ndarray, actions: np.ndarray, out: StepOutcome) -> None: ...
+
+
+def state_offsets(model: mujoco.MjModel) -> dict[str, int]:
+    """Return the column of time, qpos and qvel in a mjSTATE_FULLPHYSICS row."""
+    time = mujoco.mjtState.mjSTATE_TIME.value
+    qpos = mujoco.mjtState.mjSTATE_QPOS.value
+    return {
+        "time": 0,
+        "qpos": mujoco.mj_stateSize(model, time),
+        "qvel": mujoco.mj_stateSize(model, time | qpos),
+    }
+
+
+def open_engine(cfg, n_trials: int, *, threads: int = 1) -> LockstepEngine:
+    """Return the lockstep engine of the task ``cfg`` (by ``cfg.name``, see ``DOMAINS``)."""
+    if cfg.name not in DOMAINS:
+        raise ValueError(f"task {cfg.name!r} has no lockstep domain (known: {sorted(DOMAINS)})")
+    return importlib.import_module(DOMAINS[cfg.name]).LockstepEngine(cfg, n_trials, threads=threads)
+
+
+class LockstepEngine:
+    """Steps ``n_trials`` trials of ``domain`` in lockstep; see the module docstring.
+
+    ``reset()`` puts every trial in the domain's initial state and returns the discrete
+    states; ``step(actions)`` applies one discrete action per trial for one control period
+    and returns a ``StepOutcome`` whose arrays are overwritten by the next call (copy what
+    you keep).  Raises ``SimulationDiverged`` rather than return a diverged state.
+    """
+
+    def __init__(self, domain: Domain, n_trials: int, *, threads: int = 1):
+        if n_trials < 1 or threads < 1:
+            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
+        self.domain = domain
+        self.n_trials = n_trials
+        self.threads = threads
+        self.n_states = domain.n_states
+        self.n_actions = domain.n_actions
+        self.model = domain.model
+        self.substeps = domain.substeps
+        self.control_period = domain.control_period
+        self._timestep = float(self.model.opt.timestep)
+        self._controls = np.asarray(domain.controls, dtype=float)
+        self._data = [mujoco.MjData(self.model) for _ in range(threads)]
+        self._models = [self.model] * n_trials
+        self._pool = rollout.Rollout(nthread=threads if threads > 1 else 0)
+        self._chunk = -(-n_trials // (2 * threads))  # few tasks: little dispatch overhead
+        nstate = mujoco.mj_stateSize(self.model, STATE_SPEC)
+        # Preallocated buffers: the inner loop allocates nothing.
+        self.state = np.zeros((n_trials, nstate))
+        self._trajectory = np.empty((n_trials, self.substeps, nstate))
+        self._sensordata = np.empty((n_trials, self.substeps, 0))
+        self._control = np.empty((n_trials, self.substeps, self.model.nu))
+        self._ctrl = np.empty((n_trials, self.model.nu))
+        self._finite = np.empty((n_trials, nstate), dtype=bool)
+        self.step_count = 0
+        has_target = getattr(domain, "has_target", False)
+        self.outcome = StepOutcome(
+            states=np.empty(n_trials, dtype=np.int64),
+            rewards=np.empty(n_trials),
+            angle=np.empty(n_trials),
+            velocity=np.empty(n_trials),
+            at_target=np.zeros(n_trials, dtype=bool) if has_target else None,
+        )
+
+    def close(self) -> None:
+        """Stops the thread pool."""
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def reset(self, initial=None) -> np.ndarray:
+        """Put every trial in the domain's initial state (``initial``: the domain's optional
+        initial positions); return the discrete states."""
+        self.state[...] = 0.0
+        self.step_count = 0
+        self.domain.reset(self.state, self.outcome, initial)
+        return self.outcome.states.copy()
+
+    def step(self, actions: np.ndarray) -> StepOutcome:
+        """Apply ``actions`` (int [n_trials]) for one control period; return the outcome."""
+        np.take(self._controls, actions, axis=0, out=self._ctrl)
+        self._control[...] = self._ctrl[:, None, :]
+        self._pool.rollout(
+            self._models,
+            self._data,
+            self.state,
+            self._control,
+            control_spec=CONTROL_SPEC,
+            skip_checks=True,
+            nstep=self.substeps,
+            state=self._trajectory,
+            sensordata=self._sensordata,
+            chunk_size=self._chunk,
+        )
+        np.copyto(self.state, self._trajectory[:, -1, :])
+        self.step_count += 1
+        self._check(self.state)
+        self.domain.observe(self.state, actions, self.outcome)
+        return self.outcome
+
+    def _check(self, state: np.ndarray) -> None:
+        # rollout stops a trial at MuJoCo's first warning (NaN, Inf or > 1e10), leaving the
+        # time short of the period's end, and a diverged trial holds NaN or huge values.
+        np.isfinite(state, out=self._finite)
+        ok = self._finite.all(axis=1)
+        ok &= np.abs(state[:, 1:]).max(axis=1) < MAX_ABS_STATE
+        expected_time = self.step_count * self.control_period
+        ok &= state[:, 0] > expected_time - 0.5 * self._timestep
+        if not ok.all():
+            trial = int(np.flatnonzero(~ok)[0])
+            raise SimulationDiverged(trial, self.step_count, f"(state {state[trial].tolist()})")
+
+    def physics_state(self) -> np.ndarray:
+        """Return a copy of the MuJoCo state rows (time, qpos, qvel) of every trial."""
+        return self.state.copy()
+
+
+def open_loop_physics(
+    model: mujoco.MjModel,
+    substeps: int,
+    controls: np.ndarray,
+    initial: np.ndarray,
+    *,
+    threads: int = 1,
+    periods_per_call: int = 50,
+) -> np.ndarray:
+    """Roll out ``controls`` [n, control_steps, nu] open loop from the state rows
+    ``initial`` [n, nstate]; return the final state rows.
+
+    The physics-only baseline of the benchmarks: the same model, threads and substeps as
+    the engine, but no agent and no per-step Python work (``periods_per_call`` control
+    periods per ``mujoco.rollout`` call).
+    """
+    n, steps, nu = controls.shape
+    data = [mujoco.MjData(model) for _ in range(threads)]
+    nstate = mujoco.mj_stateSize(model, STATE_SPEC)
+    state = np.array(initial, dtype=float).reshape(n, nstate)
+    per_call = min(periods_per_call, steps)
+    trajectory = np.empty((n, per_call * substeps, nstate))
+    sensordata = np.empty((n, per_call * substeps, 0))
+    control = np.empty((n, per_call * substeps, nu))
+    models = [model] * n
+    with rollout.Rollout(nthread=threads if threads > 1 else 0) as pool:
+        for start in range(0, steps, per_call):
+            count = min(per_call, steps - start)
+            if count != per_call:
+                trajectory = np.empty((n, count * substeps, nstate))
+                sensordata = np.empty((n, count * substeps, 0))
+                control = np.empty((n, count * substeps, nu))
+            control.reshape(n, count, substeps, nu)[...] = controls[
+                :, start : start + count, None, :
+            ]
+            pool.rollout(
+                models,
+                data,
+                state,
+                control,
+                control_spec=CONTROL_SPEC,
+                skip_checks=True,
+                nstep=count * substeps,
+                state=trajectory,
+                sensordata=sensordata,
+                chunk_size=-(-n // (2 * threads)),
+            )
+            state = np.ascontiguousarray(trajectory[:, -1, :])
+    return state
