@@ -262,6 +262,30 @@ experiments:
       quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
       paper: {trials: 10, chunk: 10}
 
+  acrobot:
+    description: >-
+      A second domain that nobody here wrote: dm_control's own acrobot (the suite's model,
+      physics and swingup reward), the main experiment's agents at their defaults, the
+      paper's protocol (1000-step episodes from hanging still, the first uniformly random).
+    analysis: acrobot
+    seed: 20130301
+    target: ls_q
+    # two greedy evaluation episodes, halfway and at the end (claim 3's second measure)
+    trial: [task=acrobot, task.greedy_evaluations=2]
+    conditions:
+      # the untuned defaults: tuned selections would need an acrobot tuning experiment
+      # (swing_tuning's are the giant swing's), not in the paper DAG's budget
+      q_egreedy: [agent=q_egreedy]
+      q_softmax: [agent=q_softmax]
+      ls_q: [agent=ls_q]
+      ucb_q: [agent=ucb_q]
+    scales:
+      smoke: {trials: 4, chunk: 4, trial: [task.episodes=3, task.episode_steps=200]}
+      quick: {trials: 16, chunk: 16, trial: [task.episodes=20]}
+      # 100 trials x 50 episodes (+2 greedy), one job per condition: about 4 CPU minutes
+      # at the measured ~10 us per trial-step (docs/acrobot.md, "Cost")
+      paper: {trials: 100, chunk: 100, trial: [task.episodes=50]}
+
 # The paper's claims (METHODS.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.
 claims:
@@ -320,3 +344,24 @@ claims:
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
     robustness: swing_robustness
+  # Claims 2 and 3 again on dm_control's acrobot (issue 14), the same judges on a task whose
+  # model, reward and dynamics we did not choose; the first success (tip held in the
+  # target) times them instead of the first giant swing.
+  ls_q_learns_faster_acrobot:
+    statement: >-
+      LS-Q learns faster than Q-learning on dm_control's acrobot (swingup reward per 1000
+      steps over time).
+    judge: swing_learns_faster
+    experiments: [acrobot]
+    target: ls_q
+    baselines: [q_egreedy, q_softmax]
+    first: first_success_episode
+  ls_q_avoids_stagnant_loops_acrobot:
+    statement: >-
+      Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
+      dm_control's acrobot (fraction of trials stuck, time to first success).
+    judge: swing_avoids_stagnant_loops
+    experiments: [acrobot]
+    target: ls_q
+    baselines: [q_egreedy, q_softmax]
+    first: first_success_episode

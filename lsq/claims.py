@@ -130,6 +130,13 @@ def _outcome(tests: pd.DataFrame, metric: str, target: str, baseline: str) -> pd
     return None if rows.empty else rows.iloc[0]
 
 
+def first_metric(claim: dict) -> str:
+    """Return the summary that times the first success in claims 2 and 3: the claim's
+    ``first`` key (the acrobot's first_success_episode), by default the giant swing's
+    first_swing_episode."""
+    return claim.get("first", "first_swing_episode")
+
+
 def _swing_tests(claim: dict, evidence: dict[str, Evidence]) -> pd.DataFrame:
     frames = [
         evidence[n].tests.assign(experiment=n)
@@ -194,7 +201,7 @@ def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
         return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
     auc = _outcome(tests, "learning_reward", target, baseline)
     final = _outcome(tests, "final_reward", target, baseline)
-    first = _outcome(tests, "first_swing_episode", target, baseline)
+    first = _outcome(tests, first_metric(claim), target, baseline)
     if auc is None or final is None or first is None:
         return Verdict(NOT_RUN, "The learning summaries are missing.", "—")
     if auc["outcome"] == "target better" and final["outcome"] != "target worse":
@@ -239,12 +246,13 @@ def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> V
     """
     tests = _swing_tests(claim, evidence)
     target, baseline = claim["target"], claim["baseline"]
+    first_name = first_metric(claim)
     measured = {
         m: row
-        for m in ("first_swing_episode", *STAGNANT_MEASURES)
+        for m in (first_name, *STAGNANT_MEASURES)
         if not tests.empty and (row := _outcome(tests, m, target, baseline)) is not None
     }
-    first = measured.pop("first_swing_episode", None)
+    first = measured.pop(first_name, None)
     if first is None or "stagnant_fraction" not in measured:
         return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
     finals = pd.concat(

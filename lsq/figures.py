@@ -97,6 +97,7 @@ LABELS = {
     "reward": "total reward per 1000 steps",
     "rotations": "full rotations per 1000 steps",
     "stagnant": "fraction of trials in a stagnant loop",
+    "success": "fraction of trials with a success (tip held in the target)",
     "q_change": "mean |ΔQ| per step",
 }
 
@@ -296,23 +297,28 @@ def learning_curves(table: pd.DataFrame, stats: dict[str, pd.DataFrame]) -> plt.
     return fig
 
 
-def first_swing_ecdf(stats: dict[str, pd.DataFrame]) -> plt.Figure:
-    """Return the ECDF across trials of the episode of the first giant swing.
+def first_swing_ecdf(
+    stats: dict[str, pd.DataFrame],
+    metric: str = "first_swing_episode",
+    label: str = "episode of the first giant swing",
+) -> plt.Figure:
+    """Return the ECDF across trials of the episode of the first giant swing (or of
+    another censored first-episode summary ``metric``, e.g. the acrobot's first success).
 
     Trials that never swing are censored beyond the last episode, so each curve ends at
     the fraction of trials that swung at all.
     """
     per_trial = stats["trials"]
-    horizon = per_trial["first_swing_episode"].max()
+    horizon = per_trial[metric].max()
     fig, ax = plt.subplots(figsize=(5, 3.4))
     for condition, group in per_trial.groupby("condition", sort=False):
-        episodes = np.sort(group["first_swing_episode"].to_numpy())
+        episodes = np.sort(group[metric].to_numpy())
         swung = episodes[episodes < horizon] if (episodes == horizon).any() else episodes
         y = np.arange(1, len(swung) + 1) / len(episodes)
         ax.step(
             np.r_[0, swung], np.r_[0, y], where="post", label=condition, **line_style(condition)
         )
-    ax.set_xlabel("episode of the first giant swing")
+    ax.set_xlabel(label)
     ax.set_ylabel("fraction of trials")
     ax.set_ylim(0, 1.02)
     ax.legend(fontsize=MIN_FONT_PT)
@@ -522,6 +528,19 @@ def swing_figures(
     motion_figures(extra["trajectories"], extra["conditions"], outdir)
     for condition in dict.fromkeys(stats["trials"]["condition"]):
         save(typical_reward_figure(table, stats, condition), outdir, f"reward_{condition}")
+
+
+def acrobot_figures(
+    table: pd.DataFrame, stats: dict[str, pd.DataFrame], outdir: Path, extra: dict
+) -> None:
+    """Write dm_control's acrobot's Fig. 4 analogue (learning curves), the success curve,
+    the first success, the stagnant loops and the Q changes."""
+    save(learning_curves(table, stats), outdir, "learning_curve")
+    save(condition_curves(stats["curves"], "success"), outdir, "success")
+    label = "episode of the first success (tip held in the target)"
+    save(first_swing_ecdf(stats, "first_success_episode", label), outdir, "first_success")
+    save(stagnant_figure(stats["curves"]), outdir, "stagnant_loops")
+    save(condition_curves(stats["curves"], "q_change", log=True), outdir, "q_change")
 
 
 def sensitivity_heatmaps(final: pd.DataFrame, settings: pd.DataFrame, metric: str) -> plt.Figure:
@@ -752,6 +771,7 @@ def expected_figures(analysis: str, conditions: list[str]) -> list[str]:
         "swing": ("learning_curve", "first_swing", "stagnant_loops", "filmstrip", "phase_portrait"),
         "swing_sensitivity": ("sensitivity_final_reward", "sensitivity_learning_reward"),
         "swing_robustness": ("specification_curve_learning_reward",),
+        "acrobot": ("learning_curve", "first_success", "stagnant_loops"),
     }
     names = [f"{name}.png" for name in fixed.get(analysis, ())]
     for pattern in per_condition.get(analysis, ()):
@@ -766,6 +786,7 @@ FIGURES: dict[str, Callable[[pd.DataFrame, dict[str, pd.DataFrame], Path, dict],
     "swing_sensitivity": swing_sensitivity_figures,
     "swing_tuning": swing_tuning_figures,
     "swing_robustness": swing_robustness_figures,
+    "acrobot": acrobot_figures,
 }
 NEEDS_TRAJECTORIES = {"swing"}
 

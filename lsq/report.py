@@ -45,8 +45,13 @@ LONG_TABLE = 8  # evidence tables longer than this many rows start collapsed
 # judge -> (analysis, figure) of the figures that decide it, in the order shown.
 DECIDING = {
     "bandit_target_vs_baseline": (("bandit_grid", "grid_heatmap"), ("bandit", "regret_log")),
-    "swing_learns_faster": (("swing", "learning_curve"),),
-    "swing_avoids_stagnant_loops": (("swing", "stagnant_loops"), ("swing", "giant_swing")),
+    "swing_learns_faster": (("swing", "learning_curve"), ("acrobot", "learning_curve")),
+    "swing_avoids_stagnant_loops": (
+        ("swing", "stagnant_loops"),
+        ("swing", "giant_swing"),
+        ("acrobot", "stagnant_loops"),
+        ("acrobot", "first_success"),
+    ),
     "swing_needs_no_tuning": (("swing_sensitivity", "sensitivity_final_reward"),),
 }
 
@@ -528,7 +533,7 @@ def build(args: argparse.Namespace) -> str:
                 "final": compact_final(stats["final"]),
                 "final_rows": len(stats["final"]),
                 "levelling": claims.levelling(stats["final"])
-                if analysis in ("swing", "swing_sensitivity")
+                if analysis in ("swing", "swing_sensitivity", "acrobot")
                 else "",
                 "tests": compact_tests(stats["tests"]) if not stats["tests"].empty else "",
                 "tests_rows": len(stats["tests"]),

@@ -37,3 +37,4 @@ def stream(seq: np.random.SeedSequence, purpose: int) -> np.random.Generator:
 TASK = 0
 AGENT = 1
 EVALUATION = 2  # tie-breaking in the giant swing's greedy evaluation episodes
+INITIAL = 3  # a domain's random initial states (the acrobot's initial_state=random)

@@ -145,6 +145,15 @@ def first_swing_episode(rows: pd.DataFrame) -> pd.Series:
     return swung.reindex(np.sort(rows["trial"].unique()), fill_value=censored).astype(float)
 
 
+def first_success_episode(rows: pd.DataFrame) -> pd.Series:
+    """Return per trial the first episode flagged ``success`` (the acrobot's tip held in
+    the target, lsq.swing.metrics), censored at one past the last episode like
+    ``first_swing_episode``."""
+    censored = int(rows["episode"].max()) + 1
+    reached = rows[rows["success"].astype(bool)].groupby("trial")["episode"].min()
+    return reached.reindex(np.sort(rows["trial"].unique()), fill_value=censored).astype(float)
+
+
 def first_giant_swing_episode(rows: pd.DataFrame) -> pd.Series:
     """Return per trial the first giant-swing episode (``giant_swing`` flag of
     lsq.swing.metrics: sustained one-way rotation over the episode's last quarter),
@@ -220,6 +229,22 @@ SWING_SUMMARIES = (
     Summary("greedy_stagnant", True, last_evaluated("greedy_stagnant")),
     Summary("greedy_reward", False, last_evaluated("greedy_reward"), tested=False),
 )
+# dm_control's acrobot (lsq.acrobot): the same learning, loop and greedy summaries; the
+# first success (tip held in the target) in place of the giant swing's rotations.
+ACROBOT_SUMMARIES = (
+    Summary("final_reward", False, at_last("reward", FINAL_FRACTION)),
+    Summary("learning_reward", False, learning_mean("reward")),
+    Summary("random_reward", False, random_mean("reward"), tested=False),
+    Summary("gain_over_random", False, gain_over_random("reward"), tested=False),
+    Summary("first_success_episode", True, first_success_episode),
+    Summary("stagnant_fraction", True, learning_mean("stagnant")),
+    Summary("success_at_end", False, at_last("success", FINAL_FRACTION)),
+    Summary("q_change", True, learning_mean("q_change"), tested=False),
+    Summary("late_slope", False, late_slope("reward", LATE_FRACTION), tested=False),
+    Summary("greedy_stagnant", True, last_evaluated("greedy_stagnant")),
+    Summary("greedy_reward", False, last_evaluated("greedy_reward"), tested=False),
+    Summary("greedy_success", False, last_evaluated("greedy_success"), tested=False),
+)
 ANALYSES = {
     "bandit": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "problem"),
     "bandit_grid": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "experiment"),
@@ -232,6 +257,14 @@ ANALYSES = {
         sparse_curves=("giant_swing", "greedy_stagnant", "greedy_giant_swing"),
     ),
     "swing_sensitivity": Analysis("episode", ("reward",), SWING_SUMMARIES, False, "experiment"),
+    "acrobot": Analysis(
+        "episode",
+        ("reward", "success", "stagnant", "q_change"),
+        ACROBOT_SUMMARIES,
+        False,
+        "problem",
+        sparse_curves=("greedy_stagnant", "greedy_success"),
+    ),
     # equal tuning (lsq.tuning): every candidate's summaries; no target, so no tests
     "swing_tuning": Analysis("episode", ("reward",), SWING_SUMMARIES, False, "experiment"),
     # robustness (lsq.robustness): LS-Q variants x domain variants against the tuned
@@ -499,6 +532,8 @@ def analyse(
         table = table.assign(swinging=(table["rotations"] > 0).astype(float))
     if "giant_swing" in table:  # a sustained giant swing: a fraction of trials per episode
         table = table.assign(giant_swing=table["giant_swing"].astype(float))
+    if "success" in table:  # the acrobot's success: a fraction of trials per episode
+        table = table.assign(success=table["success"].astype(float))
     per_trial = summaries(table, analysis)
     return {
         "curves": curves(table, analysis),

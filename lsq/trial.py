@@ -27,7 +27,14 @@ log = logging.getLogger("lsq.trial")
 
 # The simulator of each task: a module exposing run_chunk(task, agent, seeds, trial_ids, ...)
 # and, where chunks can share one simulation, run_chunks([(task, agent, seeds, trial_ids)]).
-SIMULATORS = {"bandit": "lsq.bandits.simulate", "giant_swing": "lsq.td.learn"}
+# The lockstep domains (lsq.engine.DOMAINS) share one simulator, the TD learning loop.
+SIMULATORS = {
+    "bandit": "lsq.bandits.simulate",
+    "giant_swing": "lsq.td.learn",
+    "acrobot": "lsq.td.learn",
+}
+# The tasks whose simulator takes MuJoCo's thread count.
+THREADED = ("giant_swing", "acrobot")
 
 LABELS = ("experiment", "problem", "condition")
 
@@ -56,7 +63,7 @@ def run_many(cfgs: list[DictConfig]) -> list[pd.DataFrame]:
         mine = [i for i, trial in enumerate(trials) if trial.task.name == name]
         items = [chunk_of(trials[i]) for i in mine]
         kwargs = {"progress": trials[mine[0]].progress}
-        if name == "giant_swing":
+        if name in THREADED:
             kwargs["threads"] = trials[mine[0]].threads
         if hasattr(simulator, "run_chunks"):
             results = simulator.run_chunks(items, **kwargs)
@@ -107,7 +114,7 @@ def exit_code(error: Exception, where: str) -> int | None:
     if isinstance(error, ConfigError):
         log.error("invalid config (%s): %s", where, error)
         return 2
-    # Matched by name: importing lsq.swing.engine here would load MuJoCo into every
+    # Matched by name: importing lsq.engine here would load MuJoCo into every
     # bandit job.
     if type(error).__name__ == "SimulationDiverged":
         log.error("%s: %s", where, error)

@@ -37,8 +37,10 @@ class AcrobotTaskConfig:
     velocity_sign: bool = True
     # Start of every episode: hanging still, or the suite's uniform random angles.
     initial_state: str = "hanging"
-    # Success: the tip inside the suite's target sphere for this long without a break (s).
-    success_time: float = 0.1
+    # Success: the tip inside the suite's target sphere for this long without a break (s):
+    # 3 control steps, not one grazing sample; the pumping controller's passes through the
+    # top from hanging last 4 steps, and nothing here balances (docs/acrobot.md).
+    success_time: float = 0.03
     # The stagnant-loop detector (lsq.swing.metrics): its window and longest period, in
     # control steps (6 s and 3 s: the acrobot swings with a period of about 2-3 s).
     loop_window: int = 600

@@ -34,6 +34,21 @@ class AcrobotDomain:
 
     has_target = True
     joints = JOINTS
+    # What the learning loop (lsq.td.learn) writes: the giant swing's rotation counts and
+    # sustained-giant-swing flag mean nothing here; success (lsq.swing.metrics) replaces them.
+    dropped_columns = (
+        "forward_rotations",
+        "backward_rotations",
+        "rotations",
+        "first_swing_step",
+        "giant_swing",
+    )
+    greedy_columns = {
+        "greedy_reward": "total_reward",
+        "greedy_stagnant": "stagnant",
+        "greedy_success": "success",
+        "greedy_loop_period": "loop_period",
+    }
 
     def __init__(self, cfg: AcrobotTaskConfig, n_trials: int):
         self.cfg = cfg
@@ -54,6 +69,15 @@ class AcrobotDomain:
         self._qpos = [qpos + int(self.model.joint(j).qposadr[0]) for j in JOINTS]
         self._qvel = [qvel + int(self.model.joint(j).dofadr[0]) for j in JOINTS]
         self.n_trials = n_trials
+
+    def metric_options(self) -> dict:
+        """Return the EpisodeAccumulator options: the loop detector's window and period,
+        and the success run (``success_time`` in steps)."""
+        return {
+            "window": self.cfg.loop_window,
+            "max_period": self.cfg.loop_max_period,
+            "success_steps": self.cfg.success_steps,
+        }
 
     def draw_initial(self, rngs):
         """Return the episode's initial positions (None: hanging still), see

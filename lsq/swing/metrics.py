@@ -28,6 +28,13 @@ Definitions (angles are the unwrapped bar angle, 0 hanging straight down):
   c_{i+1} - c_i <= W and T - 1 - c_k < W (if the quarter is shorter than W: at least one
   rotation in it).  So at 1000 steps it needs at least 2 rotations in the last 25 s, none
   of them 10 s apart; swinging that stops, or that goes over the top and back, is not.
+- **At the target** (domains with a goal region, e.g. the acrobot's tip inside the suite's
+  target sphere; callers pass ``at_target`` per step and ``success_steps``):
+  ``longest_at_target`` is the longest run of consecutive steps at the target,
+  ``first_target_step`` the 0-based step at whose end the target is first reached (-1 if
+  never), and the episode is a **success** if ``longest_at_target >= success_steps``.  A
+  window with a step at the target is not a stagnant loop (holding the goal is periodic
+  too).  Without ``at_target`` these three are None and left out of ``as_dict``.
 - **Total reward** and **Q change** (the sum over the episode of whatever per-step size
   of Q-value change the agent passes, e.g. |Delta Q[s, a]|) are plain sums.
 """
@@ -66,10 +73,13 @@ class EpisodeMetrics:
     loop_match: np.ndarray  # float, best fraction of matching pairs over P
     q_change: np.ndarray  # float
     steps: int
+    success: np.ndarray | None = None  # bool, longest_at_target >= success_steps
+    longest_at_target: np.ndarray | None = None  # int, longest run of steps at the target
+    first_target_step: np.ndarray | None = None  # int, -1 if the target was never reached
 
     def as_dict(self) -> dict[str, np.ndarray]:
-        """Return the metrics as a dict of arrays (for a DataFrame)."""
-        return {k: v for k, v in self.__dict__.items() if k != "steps"}
+        """Return the metrics as a dict of arrays (for a DataFrame; None ones left out)."""
+        return {k: v for k, v in self.__dict__.items() if k != "steps" and v is not None}
 
 
 class EpisodeAccumulator:
@@ -86,9 +96,10 @@ class EpisodeAccumulator:
             s = outcome.states
         metrics = acc.result()               # EpisodeMetrics, arrays [n_trials]
 
-    ``update(states, actions, rewards, bar_angle, q_change=None)``: ``states`` are the
-    states the ``actions`` were chosen in, ``rewards`` and ``bar_angle`` (unwrapped) what
-    followed; all [n_trials].  ``reset(bar_angle=0)`` starts an episode from the given
+    ``update(states, actions, rewards, bar_angle, q_change=None, at_target=None)``:
+    ``states`` are the states the ``actions`` were chosen in, ``rewards``, ``bar_angle``
+    (the domain's metric angle, unwrapped) and ``at_target`` (bool, with ``success_steps``)
+    what followed; all [n_trials].  ``reset(bar_angle=0)`` starts an episode from the given
     angle.  Cost per update is a few vector operations; memory is ``window`` x n_trials.
     """
 
@@ -102,6 +113,7 @@ class EpisodeAccumulator:
         min_match: float = 0.9,
         giant_window: int = 100,
         giant_fraction: float = GIANT_SWING_FRACTION,
+        success_steps: int | None = None,
     ):
         if giant_window < 1 or not 0.0 < giant_fraction <= 1.0:
             raise ValueError(
@@ -119,6 +131,9 @@ class EpisodeAccumulator:
         self.min_match = min_match
         self.giant_window = giant_window
         self.giant_fraction = giant_fraction
+        if success_steps is not None and success_steps < 1:
+            raise ValueError(f"need success_steps >= 1, got {success_steps}")
+        self.success_steps = success_steps
         # Cumulative forward / backward rotations after every step (grown as needed).
         self._log = np.zeros((2, 1024, n_trials), dtype=np.int64)
         self._pairs = np.zeros((window, n_trials), dtype=np.int64)
@@ -138,10 +153,20 @@ class EpisodeAccumulator:
         self._reward = np.zeros(n)
         self._q_change = np.zeros(n)
         self._rotations_before_window = np.zeros(n, dtype=np.int64)
+        self._run = np.zeros(n, dtype=np.int64)
+        self._longest = np.zeros(n, dtype=np.int64)
+        self._first_target = np.full(n, -1, dtype=np.int64)
+        self._last_target = np.full(n, -1, dtype=np.int64)
         self._t = 0
 
-    def update(self, states, actions, rewards, bar_angle, q_change=None) -> None:
+    def update(self, states, actions, rewards, bar_angle, q_change=None, at_target=None) -> None:
         """Record one control step of every trial (see the class docstring)."""
+        if self.success_steps is not None:
+            hit = np.asarray(at_target, dtype=bool)
+            self._run = np.where(hit, self._run + 1, 0)
+            np.maximum(self._longest, self._run, out=self._longest)
+            self._first_target[(self._first_target < 0) & hit] = self._t
+            self._last_target[hit] = self._t
         cell = np.floor(np.asarray(bar_angle) / TWO_PI).astype(np.int64)
         old = self._cell
         up = cell > old
@@ -187,6 +212,8 @@ class EpisodeAccumulator:
                 period[fresh] = p
             rotated = rotations > self._rotations_before_window
             stagnant = (period > 0) & ~rotated
+            if self.success_steps is not None:  # the target reached in the window
+                stagnant &= self._last_target < self._t - self.window
         return EpisodeMetrics(
             total_reward=self._reward.copy(),
             forward_rotations=self._forward.copy(),
@@ -200,7 +227,18 @@ class EpisodeAccumulator:
             loop_match=best,
             q_change=self._q_change.copy(),
             steps=self._t,
+            **self._target_metrics(),
         )
+
+    def _target_metrics(self) -> dict[str, np.ndarray]:
+        """Return success, longest_at_target and first_target_step (empty without a target)."""
+        if self.success_steps is None:
+            return {}
+        return {
+            "success": self._longest >= self.success_steps,
+            "longest_at_target": self._longest.copy(),
+            "first_target_step": self._first_target.copy(),
+        }
 
     def _giant_swing(self) -> np.ndarray:
         """Return the giant-swing flag of the episode so far (module docstring)."""

@@ -1,7 +1,13 @@
-"""The giant-swing learning protocol, every trial of a chunk in lockstep (METHODS.md section 3).
+"""The learning protocol, every trial of a chunk in lockstep (METHODS.md section 3).
+
+One loop for every lockstep domain (``lsq.engine.DOMAINS``: the giant swing, dm_control's
+acrobot): the engine comes from the task's name, and the domain says which metrics it
+has (``dropped_columns``, ``greedy_columns``, ``metric_options``).
 
 Each trial runs ``task.episodes`` episodes of ``task.episode_steps`` control steps, each
-from hanging still (``engine.reset()``).  In the first ``task.random_episodes`` episodes
+from the domain's start, hanging still (``engine.reset()``; the acrobot's
+``initial_state=random``: the suite's uniform angles, drawn from the trial's INITIAL
+stream).  In the first ``task.random_episodes`` episodes
 the robot acts uniformly at random and the agent learns from it; afterwards the agent
 chooses.  The agent learns from every transition, the last of an episode included
 (bootstrapping from the state it reached: the episode ends by the clock, not by a goal).
@@ -37,25 +43,20 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from lsq.seeding import AGENT, EVALUATION, TASK, stream
+from lsq.engine import LockstepEngine, SimulationDiverged, open_engine, state_offsets
+from lsq.seeding import AGENT, EVALUATION, INITIAL, TASK, stream
 from lsq.swing.config import GiantSwingTaskConfig
-from lsq.swing.domain import JOINTS
-from lsq.swing.engine import LockstepEngine, SimulationDiverged, state_offsets
-from lsq.swing.metrics import EpisodeAccumulator, EpisodeMetrics, giant_window_steps
+from lsq.swing.engine import GiantSwingDomain
+from lsq.swing.metrics import EpisodeAccumulator, EpisodeMetrics
 from lsq.td.agents import UNIFORM_BLOCK, QLearningAgent, UniformBlocks, make_agent, shared_options
 from lsq.td.config import QLearningConfig
 
 # The engine clips every reward to [0, 1] (GIANT_SWING.md); LS-Q and UCB-Q normalise Q by
 # these bounds divided by (1 - gamma).
 REWARD_BOUNDS = (0.0, 1.0)
-# The greedy evaluation's columns and the episode metric each holds (NaN: not evaluated).
-GREEDY_COLUMNS = {
-    "greedy_reward": "total_reward",
-    "greedy_rotations": "rotations",
-    "greedy_stagnant": "stagnant",
-    "greedy_giant_swing": "giant_swing",
-    "greedy_loop_period": "loop_period",
-}
+# The giant swing's greedy evaluation columns and the episode metric each holds (NaN: not
+# evaluated); each domain has its own (``greedy_columns``).
+GREEDY_COLUMNS = GiantSwingDomain.greedy_columns
 
 
 @dataclass
@@ -123,6 +124,7 @@ def simulate(
     """Return the per-episode table and, for ``record_trials`` (global ids) x
     ``record_episodes`` (0-based), their step-by-step trajectories.
 
+    ``task``: a lockstep domain's task config (``lsq.engine.DOMAINS``).
     ``agent``: one config for every trial, or one per trial (see ``lsq.td.agents``).
     The table holds each trial's episodes in turn, trials in the order of ``trial_ids``
     (which may repeat when chunks are stacked).  Table columns: trial, episode (0-based),
@@ -130,11 +132,13 @@ def simulate(
     |delta Q[s,a]| per step), and the episode metrics of ``lsq.swing.metrics`` (defined
     there): rotations (= forward_rotations + backward_rotations), max_amplitude (rad, in
     [0, pi]), first_swing_step (-1 if none), stagnant, giant_swing (a sustained one-way giant swing
-    over the last quarter of the episode), loop_period, loop_match; then the
-    greedy evaluation's ``GREEDY_COLUMNS`` (float, NaN where there was none).
+    over the last quarter of the episode), loop_period, loop_match, less the domain's
+    ``dropped_columns`` and plus its target metrics (the acrobot: success,
+    longest_at_target, first_target_step); then the domain's ``greedy_columns`` (float,
+    NaN where there was none; the giant swing's are ``GREEDY_COLUMNS``).
     Trajectory columns: trial, episode, step (0 is the reset state, action -1), time,
-    state, action (the one that led to this row), reward, bar_angle, bar_velocity,
-    qpos_<joint>, qvel_<joint>.
+    state, action (the one that led to this row), reward, bar_angle, bar_velocity (the
+    domain's metric angle and its rate), qpos_<joint>, qvel_<joint>.
     """
     if len(seeds) != len(trial_ids):
         raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
@@ -146,18 +150,18 @@ def simulate(
     n_trials, steps = len(seeds), task.episode_steps
     protocol_rngs = [stream(seq, TASK) for seq in seeds]
     agent_rngs = [stream(seq, AGENT) for seq in seeds]
+    initial_rngs = [stream(seq, INITIAL) for seq in seeds]
     ties = UniformBlocks([stream(seq, EVALUATION) for seq in seeds], 1, UNIFORM_BLOCK)
     recorder = TrajectoryRecorder(
         [trial_ids.index(t) for t in record_trials], trial_ids, set(record_episodes)
     )
     rows = []
-    with LockstepEngine(task, n_trials, threads=threads) as engine:
+    with open_engine(task, n_trials, threads=threads) as engine:
+        domain = engine.domain
         policy = make_agent(
             agent, n_trials, engine.n_states, engine.n_actions, REWARD_BOUNDS, agent_rngs
         )
-        metrics = EpisodeAccumulator(
-            n_trials, engine.n_actions, giant_window=giant_window_steps(task.control_period)
-        )
+        metrics = EpisodeAccumulator(n_trials, engine.n_actions, **domain.metric_options())
         bar = tqdm(range(task.episodes), disable=not progress, file=sys.stderr, unit="episode")
         for episode in bar:
             random_episode = episode < task.random_episodes
@@ -165,8 +169,8 @@ def simulate(
                 random_actions = np.stack(
                     [rng.integers(engine.n_actions, size=steps) for rng in protocol_rngs]
                 )
-            s = engine.reset()
-            metrics.reset()
+            s = engine.reset(domain.draw_initial(initial_rngs))
+            metrics.reset(engine.outcome.angle)
             recorder.start(engine, episode, s)
             for step in range(steps):
                 a = random_actions[:, step] if random_episode else policy.act(s)
@@ -176,10 +180,12 @@ def simulate(
                     raise diverged(error, seeds, trial_ids, f"episode {episode}") from error
                 s_next = outcome.states.copy()
                 q_change = policy.update(s, a, outcome.rewards, s_next)
-                metrics.update(s, a, outcome.rewards, outcome.bar_angle, q_change=q_change)
+                metrics.update(s, a, outcome.rewards, outcome.angle, q_change, outcome.at_target)
                 recorder.observe(engine, step + 1, s_next, a, outcome)
                 s = s_next
-            row = episode_row(metrics.result(), trial_ids, episode, random_episode)
+            row = episode_row(
+                metrics.result(), trial_ids, episode, random_episode, domain.dropped_columns
+            )
             greedy = None
             if task.evaluated_after(episode):
                 try:
@@ -187,7 +193,7 @@ def simulate(
                 except SimulationDiverged as error:
                     where = f"the greedy evaluation after episode {episode}"
                     raise diverged(error, seeds, trial_ids, where) from error
-            rows.append({**row, **greedy_columns(greedy, n_trials)})
+            rows.append({**row, **greedy_columns(greedy, n_trials, domain.greedy_columns)})
         bar.close()
     episodes = pd.concat([pd.DataFrame(r) for r in rows], ignore_index=True)
     # Rows come episode by episode; reorder them trial by trial (by position, not id).
@@ -202,31 +208,39 @@ def evaluate(
     metrics: EpisodeAccumulator,
     ties: UniformBlocks,
 ) -> EpisodeMetrics:
-    """Return the metrics of one greedy episode from hanging still: ``policy.greedy``'s
-    actions (ties broken by ``ties``), nothing learned."""
+    """Return the metrics of one greedy episode from the domain's default start (hanging
+    still): ``policy.greedy``'s actions (ties broken by ``ties``), nothing learned."""
     s = engine.reset()
-    metrics.reset()
+    metrics.reset(engine.outcome.angle)
     for _ in range(engine.cfg.episode_steps):
         a = policy.greedy(s, ties.next()[:, 0])
         outcome = engine.step(a)
-        metrics.update(s, a, outcome.rewards, outcome.bar_angle)
+        metrics.update(s, a, outcome.rewards, outcome.angle, at_target=outcome.at_target)
         s = outcome.states.copy()
     return metrics.result()
 
 
-def greedy_columns(greedy: EpisodeMetrics | None, n_trials: int) -> dict[str, np.ndarray]:
-    """Return the ``greedy_*`` columns of one episode's rows (NaN if not evaluated)."""
+def greedy_columns(
+    greedy: EpisodeMetrics | None, n_trials: int, columns: dict[str, str] = GREEDY_COLUMNS
+) -> dict[str, np.ndarray]:
+    """Return the ``greedy_*`` columns (name -> metric) of one episode's rows (NaN if not
+    evaluated)."""
     if greedy is None:
-        return {name: np.full(n_trials, np.nan) for name in GREEDY_COLUMNS}
+        return {name: np.full(n_trials, np.nan) for name in columns}
     values = greedy.as_dict()
-    return {name: values[metric].astype(np.float64) for name, metric in GREEDY_COLUMNS.items()}
+    return {name: values[metric].astype(np.float64) for name, metric in columns.items()}
 
 
 def episode_row(
-    metrics: EpisodeMetrics, trial_ids: list[int], episode: int, random_episode: bool
+    metrics: EpisodeMetrics,
+    trial_ids: list[int],
+    episode: int,
+    random_episode: bool,
+    dropped: tuple[str, ...] = (),
 ) -> dict[str, np.ndarray]:
-    """Return one episode's columns: reward is the total, q_change the mean |delta Q|."""
-    columns = metrics.as_dict()
+    """Return one episode's columns: reward is the total, q_change the mean |delta Q|;
+    the metrics in ``dropped`` (the domain's meaningless ones) are left out."""
+    columns = {k: v for k, v in metrics.as_dict().items() if k not in dropped}
     n_trials = len(trial_ids)
     return {
         "trial": np.asarray(trial_ids, dtype=np.int64),
@@ -274,10 +288,10 @@ class TrajectoryRecorder:
             return
         self.episode = episode
         offsets = state_offsets(engine.model)
-        model = engine.model
+        model, joints = engine.model, engine.domain.joints
         self.columns = {
-            **{f"qpos_{j}": offsets["qpos"] + int(model.joint(j).qposadr[0]) for j in JOINTS},
-            **{f"qvel_{j}": offsets["qvel"] + int(model.joint(j).dofadr[0]) for j in JOINTS},
+            **{f"qpos_{j}": offsets["qpos"] + int(model.joint(j).qposadr[0]) for j in joints},
+            **{f"qvel_{j}": offsets["qvel"] + int(model.joint(j).dofadr[0]) for j in joints},
         }
         self.buffer: list[dict] = []
         zeros = np.zeros(engine.n_trials)

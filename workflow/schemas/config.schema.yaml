@@ -82,7 +82,7 @@ properties:
       properties:
         description: {type: string}
         analysis:
-          enum: [bandit, bandit_grid, swing, swing_sensitivity, swing_tuning, swing_robustness]
+          enum: [bandit, bandit_grid, swing, swing_sensitivity, swing_tuning, swing_robustness, acrobot]
         seed: {type: integer, minimum: 0}
         target:
           description: the condition (or conditions) compared against every other one
@@ -139,6 +139,9 @@ properties:
         robustness:
           $ref: "#/$defs/name"
           description: the experiment whose specifications give the claim's robustness line
+        first:
+          type: string
+          description: the summary timing the first success (claims 2, 3; default first_swing_episode)
         tuning_gain:
           type: object
           description: each agent's gain from tuning (claim 4), tuned minus default condition
