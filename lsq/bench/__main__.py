@@ -1,4 +1,4 @@
-"""``python -m lsq.bench {bandit,swing} [--json FILE]``: run one speed benchmark."""
+"""``python -m lsq.bench {acrobot,bandit,swing} [--json FILE]``: run one speed benchmark."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from pathlib import Path
 BENCHMARKS = {
     "bandit": ("lsq.bench.bandit", "vectorised bandit simulation against the plain loop"),
     "swing": ("lsq.bench.swing", "giant-swing simulation speed"),
+    "acrobot": ("lsq.bench.acrobot", "dm_control acrobot simulation speed"),
 }
 
 
