@@ -265,13 +265,17 @@ experiments:
   acrobot:
     description: >-
       A second domain that nobody here wrote: dm_control's own acrobot (the suite's model,
-      physics and swingup reward), the main experiment's agents at their defaults, the
-      paper's protocol (1000-step episodes from hanging still, the first uniformly random).
+      physics and swingup reward), the main experiment's agents at their defaults, 1000-step
+      episodes, the first uniformly random; from hanging still (the paper's protocol: claims
+      2 and 3 on the acrobot are judged there) and from the suite's random initial state.
     analysis: acrobot
     seed: 20130301
     target: ls_q
     # two greedy evaluation episodes, halfway and at the end (claim 3's second measure)
     trial: [task=acrobot, task.greedy_evaluations=2]
+    problems:
+      hanging: [task.initial_state=hanging]  # the paper's protocol
+      suite_start: [task.initial_state=random]  # the suite's: uniform angles, at rest
     conditions:
       # the untuned defaults: tuned selections would need an acrobot tuning experiment
       # (swing_tuning's are the giant swing's), not in the paper DAG's budget
@@ -281,10 +285,10 @@ experiments:
       ucb_q: [agent=ucb_q]
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 16, chunk: 16, trial: [task.episodes=20]}
-      # 100 trials x 50 episodes (+2 greedy), one job per condition: about 4 CPU minutes
-      # at the measured ~10 us per trial-step (docs/acrobot.md, "Cost")
-      paper: {trials: 100, chunk: 100, trial: [task.episodes=50]}
+      quick: {trials: 16, chunk: 16, trial: [task.episodes=10]}
+      # 100 trials x 30 episodes (+2 greedy) per problem, one job per (problem, condition):
+      # about 4 CPU minutes at the measured 9 us per trial-step (docs/acrobot.md, "Cost")
+      paper: {trials: 100, chunk: 100, trial: [task.episodes=30]}
 
 # The paper's claims (METHODS.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.
@@ -346,7 +350,8 @@ claims:
     robustness: swing_robustness
   # Claims 2 and 3 again on dm_control's acrobot (issue 14), the same judges on a task whose
   # model, reward and dynamics we did not choose; the first success (tip held in the
-  # target) times them instead of the first giant swing.
+  # target) times them instead of the first giant swing; judged on the paper's protocol
+  # (from hanging still: problem hanging), the suite's start is in the report beside them.
   ls_q_learns_faster_acrobot:
     statement: >-
       LS-Q learns faster than Q-learning on dm_control's acrobot (swingup reward per 1000
@@ -355,6 +360,7 @@ claims:
     experiments: [acrobot]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
+    problem: hanging
     first: first_success_episode
   ls_q_avoids_stagnant_loops_acrobot:
     statement: >-
@@ -364,4 +370,5 @@ claims:
     experiments: [acrobot]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
+    problem: hanging
     first: first_success_episode

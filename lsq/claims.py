@@ -10,7 +10,7 @@ is written by hand per run: change the data and the verdict follows.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -602,11 +602,37 @@ JUDGES: dict[str, Callable[[dict, dict[str, Evidence]], Verdict]] = {
 }
 
 
+def on_problem(claim: dict, evidence: dict[str, Evidence]) -> dict[str, Evidence]:
+    """Return ``evidence`` with the claim's experiments cut down to its ``problem`` (a claim
+    key: the one problem of its experiments that it is judged on; all of them without it).
+    """
+    problem = claim.get("problem")
+    if problem is None:
+        return evidence
+
+    def rows(frame: pd.DataFrame) -> pd.DataFrame:
+        if "problem" not in frame:
+            return frame
+        return frame[frame["problem"] == problem].reset_index(drop=True)
+
+    cut = dict(evidence)
+    for name in claim.get("experiments", []):
+        if name in evidence:
+            e = evidence[name]
+            cut[name] = replace(
+                e, tests=rows(e.tests), final=rows(e.final), curves=rows(e.curves),
+                trials=rows(e.trials),
+            )  # fmt: skip
+    return cut
+
+
 def judge(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
-    """Return the verdict of ``claim`` by its named judge."""
+    """Return the verdict of ``claim`` by its named judge (on its ``problem``, if it names
+    one: ``on_problem``)."""
     name = claim.get("judge", "not_run")
     if name not in JUDGES:
         raise ValueError(f"claim judge {name!r} is not one of {sorted(JUDGES)}")
+    evidence = on_problem(claim, evidence)
     verdict = JUDGES[name](claim, evidence)
     verdict.robustness = robustness(claim, evidence, verdict)
     return verdict

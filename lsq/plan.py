@@ -449,6 +449,26 @@ class Plan:
                     f"{where}: robustness={robustness!r} is not an experiment with a "
                     "'robustness' block (or a bandit_grid experiment, for claim 1)"
                 )
+            problem = claim.get("problem")
+            for experiment in named if problem is not None else []:
+                if problem not in self.experiments[experiment].problems:
+                    raise ConfigError(
+                        f"{where}: problem={problem!r} is not a problem of experiment "
+                        f"{experiment!r} at scale {self.scale!r} "
+                        f"({sorted(self.experiments[experiment].problems)})"
+                    )
+            first = claim.get("first")
+            if first is not None:
+                from lsq.stats import ANALYSES
+
+                for experiment in named:
+                    analysis = self.experiments[experiment].spec.get("analysis")
+                    summaries = {s.name for s in ANALYSES[analysis].summaries}
+                    if first not in summaries:
+                        raise ConfigError(
+                            f"{where}: first={first!r} is not a summary of experiment "
+                            f"{experiment!r}'s analysis {analysis!r} ({sorted(summaries)})"
+                        )
             gain = claim.get("tuning_gain")
             if gain is not None:
                 source = self.experiments.get(gain.get("experiment"))

@@ -542,7 +542,7 @@ def build(args: argparse.Namespace) -> str:
     verdicts, decisive = [], []
     for number, (claim_id, claim) in enumerate(config.get("claims", {}).items(), start=1):
         verdict = claims.judge(claim, evidence)
-        view = summary.summarise(claim, verdict, evidence, drawn)
+        view = summary.summarise(claim, verdict, claims.on_problem(claim, evidence), drawn)
         decisive.append(view.effects.assign(claim_number=number))
         deciding = [
             figures[stem]

@@ -164,3 +164,28 @@ def test_the_experiment_and_its_claims_are_in_the_plan():
         "swing_avoids_stagnant_loops",
     }
     assert all(c["first"] == "first_success_episode" for c in claims.values())
+
+
+def test_a_claims_first_summary_must_exist_in_its_experiments_analysis():
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    config["claims"]["ls_q_learns_faster_acrobot"]["first"] = "first_swing_episode"
+    with pytest.raises(ConfigError, match="first='first_swing_episode' is not a summary"):
+        Plan(config, "smoke", validate=False)
+
+
+def test_a_claims_problem_must_be_run_and_cuts_its_evidence():
+    from lsq import claims
+
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    claim = config["claims"]["ls_q_learns_faster_acrobot"]
+    assert claim["problem"] == "hanging"
+    config["claims"]["ls_q_learns_faster_acrobot"] = {**claim, "problem": "upright"}
+    with pytest.raises(ConfigError, match="problem='upright' is not a problem"):
+        Plan(config, "smoke", validate=False)
+    import pandas as pd
+
+    frame = pd.DataFrame({"problem": ["hanging", "suite_start"], "metric": ["a", "a"]})
+    evidence = {"acrobot": claims.Evidence("acrobot", "acrobot", frame, frame, frame)}
+    cut = claims.on_problem(claim, evidence)["acrobot"]
+    assert cut.tests["problem"].tolist() == cut.final["problem"].tolist() == ["hanging"]
+    assert claims.on_problem({**claim, "problem": None}, evidence) is evidence

@@ -139,6 +139,9 @@ properties:
         robustness:
           $ref: "#/$defs/name"
           description: the experiment whose specifications give the claim's robustness line
+        problem:
+          $ref: "#/$defs/name"
+          description: the one problem of its experiments that the claim is judged on (default all)
         first:
           type: string
           description: the summary timing the first success (claims 2, 3; default first_swing_episode)
