@@ -11,9 +11,11 @@ in docs/acrobot.md (``--search``: the pumping controller's search instead).
 3. Learnable?: epsilon-greedy Q-learning (lsq.td, the agent the experiments run) under
    the paper's protocol (1000-step episodes from hanging still, the first random,
    ``episodes`` of them) on several discretisations and epsilons: its learning reward,
-   the fraction of its last 10% of episodes that reach the target and that succeed, and
-   its first success (censored at episodes + 1).  Seeds: ``CALIBRATION_SEED``, disjoint
-   from every experiment's (config/config.yaml: 2013xxxx).
+   the upper arm's amplitude (mean over the last 10% of episodes, and the largest of any
+   learning episode: how close it comes), the fraction of its last 10% of episodes that
+   reach the target and that succeed, and its first success (censored at ``episodes``).
+   Seeds: ``CALIBRATION_SEED``, disjoint from every experiment's (config/config.yaml:
+   2013xxxx).
 """
 
 from __future__ import annotations
@@ -122,6 +124,8 @@ def q_learning(
                 "learning_reward": float(learning["reward"].mean()),
                 "random_reward": float(table[table["random"]]["reward"].mean()),
                 "final_reward": float(last["reward"].mean()),
+                "final_max_amplitude_rad": float(last["max_amplitude"].mean()),
+                "learning_max_amplitude_rad": float(learning["max_amplitude"].max()),
                 "final_reached_fraction": float((last["first_target_step"] >= 0).mean()),
                 "final_success_fraction": float(last["success"].mean()),
                 "trials_with_a_success": int((first < episodes).sum()),
