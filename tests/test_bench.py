@@ -59,7 +59,18 @@ def test_swing_benchmark_reports_its_ratios(tmp_path):
 
 
 def test_acrobot_benchmark_reports_its_ratios_side_by_side(tmp_path):
-    result = run_bench(tmp_path, "acrobot", "--trials", "4", "--steps", "20", "--naive-trials", "1")
+    result = run_bench(
+        tmp_path,
+        "acrobot",
+        "--trials",
+        "4",
+        "--steps",
+        "20",
+        "--naive-trials",
+        "1",
+        "--repeats",
+        "2",
+    )
     for ratio, (top, bottom) in {
         "engine_over_physics": ("engine", "physics"),
         "naive_over_engine": ("naive", "engine"),
@@ -67,4 +78,4 @@ def test_acrobot_benchmark_reports_its_ratios_side_by_side(tmp_path):
         assert result[ratio] == (
             result[f"{top}_us_per_trial_step"] / result[f"{bottom}_us_per_trial_step"]
         )
-    assert (result["chunk_size"], result["control_steps"], result["substeps"]) == (4, 20, 1)
+    assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (4, 20, 2)

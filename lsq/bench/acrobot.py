@@ -11,6 +11,10 @@ swing's (``lsq.bench.swing``), on the suite's model (one physics step per contro
 (c) naive: ``dm_control.suite.load("acrobot", "swingup")``'s ``env.step`` per trial per
     step with a per-step Python agent: the loop a user would write.
 Targets: engine_over_physics <= 1.25 (naive_over_engine is reported, no target).
+
+With ``--repeats`` k, (a), (b) and (c) run k times in turn and each cost is the fastest
+of its k: on a shared machine another process's burst slows one measurement, never
+speeds one up, so the minimum is the least disturbed (the ratios are of the minima).
 """
 
 from __future__ import annotations
@@ -33,10 +37,31 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--naive-trials", type=int, default=2, help="trials of the naive loop")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=3, help="take the fastest of these")
 
 
 def measure(args: argparse.Namespace) -> dict:
-    """Return the per-trial, per-control-step costs (microseconds) and their ratios."""
+    """Return the per-trial, per-control-step costs (microseconds, the fastest of
+    ``repeats``) and their ratios."""
+    runs = [measure_once(args) for _ in range(max(1, args.repeats))]
+    physics_us, engine_us, naive_us = (min(r[k] for r in runs) for k in range(3))
+    return {
+        "physics_us_per_trial_step": physics_us,
+        "engine_us_per_trial_step": engine_us,
+        "naive_us_per_trial_step": naive_us,
+        "engine_over_physics": engine_us / physics_us,
+        "naive_over_engine": naive_us / engine_us,
+        "chunk_size": args.trials,
+        "threads": args.threads,
+        "control_steps": args.steps,
+        "substeps": 1,
+        "repeats": len(runs),
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+
+
+def measure_once(args: argparse.Namespace) -> tuple[float, float, float]:
+    """Return one run's physics, engine and naive costs per trial-step (microseconds)."""
     cfg = AcrobotTaskConfig()
     rng = np.random.default_rng(args.seed)
     n, steps = args.trials, args.steps
@@ -64,15 +89,4 @@ def measure(args: argparse.Namespace) -> dict:
             env.step(torques[action])
     naive_us = (time.perf_counter() - start) * 1e6 / (args.naive_trials * steps)
 
-    return {
-        "physics_us_per_trial_step": physics_us,
-        "engine_us_per_trial_step": engine_us,
-        "naive_us_per_trial_step": naive_us,
-        "engine_over_physics": engine_us / physics_us,
-        "naive_over_engine": naive_us / engine_us,
-        "chunk_size": n,
-        "threads": args.threads,
-        "control_steps": steps,
-        "substeps": 1,
-        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-    }
+    return physics_us, engine_us, naive_us
