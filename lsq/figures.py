@@ -530,17 +530,29 @@ def swing_figures(
         save(typical_reward_figure(table, stats, condition), outdir, f"reward_{condition}")
 
 
+# Figures of a problem other than an experiment's first are named <figure>__<problem>.
+PROBLEM_SEPARATOR = "__"
+
+
 def acrobot_figures(
     table: pd.DataFrame, stats: dict[str, pd.DataFrame], outdir: Path, extra: dict
 ) -> None:
     """Write dm_control's acrobot's Fig. 4 analogue (learning curves), the success curve,
-    the first success, the stagnant loops and the Q changes."""
-    save(learning_curves(table, stats), outdir, "learning_curve")
-    save(condition_curves(stats["curves"], "success"), outdir, "success")
-    label = "episode of the first success (tip held in the target)"
-    save(first_swing_ecdf(stats, "first_success_episode", label), outdir, "first_success")
-    save(stagnant_figure(stats["curves"]), outdir, "stagnant_loops")
-    save(condition_curves(stats["curves"], "q_change", log=True), outdir, "q_change")
+    the first success, the stagnant loops and the Q changes, for each problem (the first
+    problem's under the plain names, the others' as <name>__<problem>)."""
+    problems = list(dict.fromkeys(table["problem"]))
+    for i, problem in enumerate(problems):
+        suffix = "" if i == 0 else f"{PROBLEM_SEPARATOR}{problem}"
+        rows = table[table["problem"] == problem]
+        mine = {k: (v[v["problem"] == problem] if "problem" in v else v) for k, v in stats.items()}
+        save(learning_curves(rows, mine), outdir, f"learning_curve{suffix}")
+        save(condition_curves(mine["curves"], "success"), outdir, f"success{suffix}")
+        label = "episode of the first success (tip held in the target)"
+        figure = first_swing_ecdf(mine, "first_success_episode", label)
+        save(figure, outdir, f"first_success{suffix}")
+        save(stagnant_figure(mine["curves"]), outdir, f"stagnant_loops{suffix}")
+        figure = condition_curves(mine["curves"], "q_change", log=True)
+        save(figure, outdir, f"q_change{suffix}")
 
 
 def sensitivity_heatmaps(final: pd.DataFrame, settings: pd.DataFrame, metric: str) -> plt.Figure:
