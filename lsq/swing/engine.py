@@ -37,6 +37,7 @@ from lsq.swing.domain import (
     initial_action,
     posture_targets,
 )
+from lsq.swing.metrics import giant_window_steps
 
 
 def build_model(cfg: GiantSwingTaskConfig) -> mujoco.MjModel:
@@ -54,6 +55,16 @@ class GiantSwingDomain:
 
     has_target = False
     joints = JOINTS  # the hinges whose qpos/qvel a recorded trajectory holds
+    # What the learning loop (lsq.td.learn) writes: every metric of lsq.swing.metrics,
+    # and the greedy evaluation's columns with the metric each holds.
+    dropped_columns: tuple[str, ...] = ()
+    greedy_columns = {
+        "greedy_reward": "total_reward",
+        "greedy_rotations": "rotations",
+        "greedy_stagnant": "stagnant",
+        "greedy_giant_swing": "giant_swing",
+        "greedy_loop_period": "loop_period",
+    }
 
     def __init__(self, cfg: GiantSwingTaskConfig, n_trials: int):
         self.cfg = cfg
@@ -80,6 +91,10 @@ class GiantSwingDomain:
         self._previous_angle = np.empty(n_trials)
         self._scratch = np.empty(n_trials)
         self._scratch2 = np.empty(n_trials)
+
+    def metric_options(self) -> dict:
+        """Return the EpisodeAccumulator options of this domain (its giant-swing window)."""
+        return {"giant_window": giant_window_steps(self.control_period)}
 
     def draw_initial(self, rngs) -> None:
         """Return the episode's initial state: None, always hanging still (draws nothing)."""
