@@ -10,7 +10,7 @@ is written by hand per run: change the data and the verdict follows.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -130,6 +130,13 @@ def _outcome(tests: pd.DataFrame, metric: str, target: str, baseline: str) -> pd
     return None if rows.empty else rows.iloc[0]
 
 
+def first_metric(claim: dict) -> str:
+    """Return the summary that times the first success in claims 2 and 3: the claim's
+    ``first`` key (the acrobot's first_success_episode), by default the giant swing's
+    first_swing_episode."""
+    return claim.get("first", "first_swing_episode")
+
+
 def _swing_tests(claim: dict, evidence: dict[str, Evidence]) -> pd.DataFrame:
     frames = [
         evidence[n].tests.assign(experiment=n)
@@ -194,7 +201,7 @@ def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
         return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
     auc = _outcome(tests, "learning_reward", target, baseline)
     final = _outcome(tests, "final_reward", target, baseline)
-    first = _outcome(tests, "first_swing_episode", target, baseline)
+    first = _outcome(tests, first_metric(claim), target, baseline)
     if auc is None or final is None or first is None:
         return Verdict(NOT_RUN, "The learning summaries are missing.", "—")
     if auc["outcome"] == "target better" and final["outcome"] != "target worse":
@@ -239,12 +246,13 @@ def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> V
     """
     tests = _swing_tests(claim, evidence)
     target, baseline = claim["target"], claim["baseline"]
+    first_name = first_metric(claim)
     measured = {
         m: row
-        for m in ("first_swing_episode", *STAGNANT_MEASURES)
+        for m in (first_name, *STAGNANT_MEASURES)
         if not tests.empty and (row := _outcome(tests, m, target, baseline)) is not None
     }
-    first = measured.pop("first_swing_episode", None)
+    first = measured.pop(first_name, None)
     if first is None or "stagnant_fraction" not in measured:
         return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
     finals = pd.concat(
@@ -594,11 +602,37 @@ JUDGES: dict[str, Callable[[dict, dict[str, Evidence]], Verdict]] = {
 }
 
 
+def on_problem(claim: dict, evidence: dict[str, Evidence]) -> dict[str, Evidence]:
+    """Return ``evidence`` with the claim's experiments cut down to its ``problem`` (a claim
+    key: the one problem of its experiments that it is judged on; all of them without it).
+    """
+    problem = claim.get("problem")
+    if problem is None:
+        return evidence
+
+    def rows(frame: pd.DataFrame) -> pd.DataFrame:
+        if "problem" not in frame:
+            return frame
+        return frame[frame["problem"] == problem].reset_index(drop=True)
+
+    cut = dict(evidence)
+    for name in claim.get("experiments", []):
+        if name in evidence:
+            e = evidence[name]
+            cut[name] = replace(
+                e, tests=rows(e.tests), final=rows(e.final), curves=rows(e.curves),
+                trials=rows(e.trials),
+            )  # fmt: skip
+    return cut
+
+
 def judge(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
-    """Return the verdict of ``claim`` by its named judge."""
+    """Return the verdict of ``claim`` by its named judge (on its ``problem``, if it names
+    one: ``on_problem``)."""
     name = claim.get("judge", "not_run")
     if name not in JUDGES:
         raise ValueError(f"claim judge {name!r} is not one of {sorted(JUDGES)}")
+    evidence = on_problem(claim, evidence)
     verdict = JUDGES[name](claim, evidence)
     verdict.robustness = robustness(claim, evidence, verdict)
     return verdict
