@@ -180,7 +180,7 @@ experiments:
       hard: [task=giant_swing_hard]  # the domain before issue 12's recalibration
     conditions:
       # Every reconstruction in docs/ls_q.md's table, each alone on the default (global,
-      # visits, values, argmax), plus the one pairing the sanity table passes
+      # visits, values, argmax), plus the pairing that passed every sanity task at gamma 0.9
       # (aspiration+softmax); per_state+discounted is left out (it behaves as per_state in
       # every sanity task), and so is ls_q_tuned (it is one of these readings, chosen on
       # the tuning seed).  Their alpha is the default 0.1: the robustness is over

@@ -143,6 +143,8 @@ CONFIGS = {
     "ucb_q alpha0.3": UCBQConfig(alpha=0.3),
     "ucb_q/per_state alpha0.3": UCBQConfig(normalize="per_state", alpha=0.3),
     "ucb_q/aspiration alpha0.3": UCBQConfig(normalize="aspiration", alpha=0.3),
+    "ucb_q alpha0.05": UCBQConfig(alpha=0.05),
+    "ucb_q/per_state alpha0.05": UCBQConfig(normalize="per_state", alpha=0.05),
 }  # fmt: skip
 EXPECTED = {
     "q_egreedy": (True, False, False),
@@ -150,14 +152,14 @@ EXPECTED = {
     "ls_q": (False, False, False),
     "ucb_q": (False, False, False),
     "ls_q/per_state": (False, False, False),
-    "ls_q/discounted": (True, False, True),
+    "ls_q/discounted": (True, False, False),
     "ls_q/per_state+discounted": (False, False, False),
     "ls_q/aspiration": (False, False, False),
     "ls_q/aspiration_running": (False, False, False),
     "ls_q/td_sign": (False, False, False),
     "ls_q/advantage_sign": (False, False, False),
-    "ls_q/softmax": (False, False, False),
-    "ls_q/aspiration+softmax": (True, True, True),
+    "ls_q/softmax": (False, True, False),
+    "ls_q/aspiration+softmax": (True, False, True),
     "ucb_q/per_state": (False, False, False),
     "ucb_q/aspiration": (False, False, False),
     "q_egreedy eps0.05 alpha0.1": (True, False, False),
@@ -176,6 +178,8 @@ EXPECTED = {
     "ucb_q alpha0.3": (False, False, False),
     "ucb_q/per_state alpha0.3": (False, False, False),
     "ucb_q/aspiration alpha0.3": (False, False, False),
+    "ucb_q alpha0.05": (False, False, False),
+    "ucb_q/per_state alpha0.05": (False, False, False),
 }
 
 

@@ -16,8 +16,9 @@ def test_defaults_are_the_documented_starting_point():
     cfg = GiantSwingTaskConfig()
     assert cfg.name == "giant_swing"
     assert (cfg.arm_length, cfg.torso_length, cfg.leg_length) == (0.12, 0.13, 0.15)
-    assert cfg.substeps == 5  # RK4 at 20 ms, 0.1-s control period (docs: timestep study)
-    assert GiantSwingTaskConfig(timestep=0.005).substeps == 20
+    assert cfg.substeps == 5  # RK4 at 10 ms, 0.05-s control period (docs: calibration search)
+    assert GiantSwingTaskConfig(timestep=0.005).substeps == 10
+    assert GiantSwingTaskConfig(control_period=0.1, timestep=0.005).substeps == 20
     assert cfg.body_length == pytest.approx(0.40)
     assert {"task": {"giant_swing": GiantSwingTaskConfig}} == SCHEMAS
 
@@ -29,7 +30,7 @@ def test_defaults_are_the_documented_starting_point():
         ("timestep", 0.025, "task.timestep=0.025 is out of range"),
         ("integrator", "leapfrog", "task.integrator='leapfrog' is not one of"),
         ("reward", "speed", "task.reward='speed' is not one of"),
-        ("control_period", 0.05, "not a whole number"),
+        ("control_period", 0.055, "not a whole number"),
         ("servo_torque_limit", -1.0, "task.servo_torque_limit=-1.0 is out of range"),
         ("random_episodes", 500, "task.random_episodes=500 is out of range"),
     ],

@@ -20,10 +20,13 @@ from lsq.validation import ConfigError
 
 
 def test_state_count():
-    assert n_states(GiantSwingTaskConfig()) == 12 * 2 * 9
+    assert n_states(GiantSwingTaskConfig()) == 12 * 2  # the default leaves the posture out
+    assert n_states(GiantSwingTaskConfig(include_posture=True)) == 12 * 2 * 9
     assert n_states(GiantSwingTaskConfig(include_posture=False)) == 24
     assert n_states(GiantSwingTaskConfig(velocity_sign=False, include_posture=False)) == 12
-    assert n_states(GiantSwingTaskConfig(bar_speed_edges=[2.0, 8.0])) == 12 * 2 * 3 * 9
+    assert n_states(GiantSwingTaskConfig(bar_speed_edges=[2.0, 8.0], include_posture=True)) == (
+        12 * 2 * 3 * 9
+    )
 
 
 def test_bins_are_uniform_and_wrap():
@@ -37,13 +40,13 @@ def test_bins_are_uniform_and_wrap():
 
 
 def test_index_layout():
-    cfg = GiantSwingTaskConfig()
+    cfg = GiantSwingTaskConfig(include_posture=True)
     assert discretise(cfg, 0.0, 1.0, 4) == (6 * 2 + 1) * 9 + 4
     assert discretise(cfg, 0.0, -1.0, 4) == (6 * 2 + 0) * 9 + 4
 
 
 def test_speed_classes_count_the_edges_at_or_below_the_speed():
-    cfg = GiantSwingTaskConfig(bar_speed_edges=[2.0, 8.0])
+    cfg = GiantSwingTaskConfig(bar_speed_edges=[2.0, 8.0], include_posture=True)
     # (angle bin 6, velocity class, speed class) * 9 postures + posture 4
     assert discretise(cfg, 0.0, 1.0, 4) == ((6 * 2 + 1) * 3 + 0) * 9 + 4
     assert discretise(cfg, 0.0, -2.0, 4) == ((6 * 2 + 0) * 3 + 1) * 9 + 4

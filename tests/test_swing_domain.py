@@ -31,24 +31,24 @@ def test_every_element_is_named_and_there_are_two_cameras(env):
 
 def test_model_has_no_contacts_and_uses_the_configured_integrator(env):
     model = env.physics.model
-    # RK4 at 20 ms: the largest step agreeing with the converged physics (docs/giant_swing.md)
+    # RK4 at 10 ms, 5 substeps of the 0.05-s control period (docs/giant_swing.md)
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
-    assert model.opt.timestep == pytest.approx(0.02)
+    assert model.opt.timestep == pytest.approx(0.01)
     assert model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
     hard = load(GiantSwingTaskConfig(integrator="implicitfast", timestep=0.005)).physics.model
     assert hard.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert hard.opt.timestep == pytest.approx(0.005)
-    assert np.isclose(env.control_timestep(), 0.1)
+    assert np.isclose(env.control_timestep(), 0.05)
     assert env.physics.body_length() == pytest.approx(0.40)
     np.testing.assert_allclose(model.body_mass[2:], [0.15, 0.5, 0.35])
 
 
 def test_config_reaches_the_model():
-    cfg = GiantSwingTaskConfig(servo_torque_limit=0.3, leg_mass=0.4, timestep=0.004)
+    cfg = GiantSwingTaskConfig(servo_torque_limit=0.3, leg_mass=0.4, timestep=0.005)
     model = load(cfg).physics.model
     np.testing.assert_allclose(model.actuator_forcerange, [[-0.3, 0.3]] * 2)
     assert model.body_mass[-1] == pytest.approx(0.4)
-    assert model.opt.timestep == pytest.approx(0.004)
+    assert model.opt.timestep == pytest.approx(0.005)
 
 
 def test_starts_hanging_still_and_observation_matches_spec(env):
@@ -99,7 +99,7 @@ def test_environment_kwargs_pass_through():
     steps = 0
     while not limited.step(np.zeros(2)).last():
         steps += 1
-    assert steps + 1 == 10
+    assert steps + 1 == 20  # 1 s of 0.05-s control steps
 
 
 def test_posture_targets_grid():

@@ -28,9 +28,12 @@ def _run_engine(cfg, actions, threads=1):
     return np.array(states), np.array(rewards), np.array(angles), np.array(physics)
 
 
-@pytest.mark.parametrize("reward", ["height", "rotation"])
-def test_engine_reproduces_dm_control_environment_bitwise(reward):
-    cfg = GiantSwingTaskConfig(reward=reward)
+@pytest.mark.parametrize(
+    ("reward", "state_angle", "posture"),
+    [("height", "toe", False), ("rotation", "toe", False), ("height", "hands", True)],
+)
+def test_engine_reproduces_dm_control_environment_bitwise(reward, state_angle, posture):
+    cfg = GiantSwingTaskConfig(reward=reward, state_angle=state_angle, include_posture=posture)
     actions = _actions(2)
     states, rewards, angles, physics = _run_engine(cfg, actions, threads=2)
     env = load(cfg)
@@ -46,7 +49,11 @@ def test_engine_reproduces_dm_control_environment_bitwise(reward):
             np.testing.assert_array_equal(physics[t, trial], row)  # bitwise
             assert abs(rewards[t, trial] - step.reward) <= 1e-12
             assert angles[t, trial] == env.physics.bar_angle()
-            expected = discretise(cfg, env.physics.bar_angle(), env.physics.bar_velocity(), a)
+            p = env.physics
+            if state_angle == "toe":
+                expected = discretise(cfg, p.toe_angle(), p.toe_angle_rate(), a)
+            else:
+                expected = discretise(cfg, p.bar_angle(), p.bar_velocity(), a)
             assert states[t + 1, trial] == expected
 
 

@@ -394,8 +394,11 @@ def test_ucb_q_normalisation_options(normalize, expected):
 
 
 @pytest.mark.parametrize(
-    "cfg", [QEpsilonGreedyConfig(), QSoftmaxConfig(), LSQConfig(), UCBQConfig()], ids=str
-)
+    "cfg",
+    [QEpsilonGreedyConfig(gamma=0.9), QSoftmaxConfig(gamma=0.9), LSQConfig(gamma=0.9),
+     UCBQConfig(gamma=0.9)],
+    ids=str,
+)  # fmt: skip
 def test_q_learning_update_by_hand(cfg):
     agent = agent_for(cfg, n_states=3, n_actions=2)
     agent.Q[0, 0, 1] = 0.5

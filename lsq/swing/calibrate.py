@@ -43,7 +43,7 @@ PAPER_EPISODES = 100  # criterion 5's protocol: 100 episodes of 1000 steps (docs
 # Criterion 5's baseline: epsilon-greedy Q-learning with the parameters the calibration
 # search tuned for the default domain on its own seeds (SEARCH_SEED; docs/giant_swing.md,
 # third pass); the rest are QEpsilonGreedyConfig's defaults.  ``--agent`` replaces them.
-CRITERION_5_AGENT = {"epsilon": 0.1, "alpha": 0.1, "gamma": 0.9}
+CRITERION_5_AGENT = {"epsilon": 0.1, "alpha": 0.1, "gamma": 0.95}
 
 
 def _random_actions(rngs: list[np.random.Generator], n_actions: int) -> np.ndarray:

@@ -38,17 +38,18 @@ class GiantSwingTaskConfig:
     # Position servos: gain kp (N m / rad), velocity gain kv (N m s / rad), torque limit (N m).
     servo_kp: float = 2.0
     servo_kv: float = 0.05
-    # 0.8 N m (was 0.4): under the converged physics 0.4 N m cannot swing round at all
+    # 1.2 N m (0.4 before issue 12, 0.8 in its second pass): the third pass of the
+    # calibration search, the passing candidate closest to the old domain
     # (docs/giant_swing.md, calibration search).
-    servo_torque_limit: float = 0.8
+    servo_torque_limit: float = 1.2
     # Physics step (s), MuJoCo integrator and control period (s); the control period is a
-    # whole number of steps.  RK4 at 20 ms: the largest step that agreed with the converged
-    # physics on the old domain (implicitfast at 5 ms, GIANT_SWING.md's, is not converged and
-    # pumps energy in numerically); on this default its random-action amplitudes are 6%
-    # below RK4 at 5 and 10 ms, kept for the DAG's budget (docs/giant_swing.md).
-    timestep: float = 0.02
+    # whole number of steps.  RK4 at 10 ms, 5 substeps of the 0.05-s control period (the
+    # calibration search's third pass: at 0.1 s the robot turns once in about 5 decisions
+    # once it rotates); the timestep study found implicitfast at 5 ms (GIANT_SWING.md's)
+    # not converged, RK4 at 10 ms converged (docs/giant_swing.md).
+    timestep: float = 0.01
     integrator: str = "RK4"
-    control_period: float = 0.1
+    control_period: float = 0.05
     # Discrete actions: every (shoulder, hip) pair of these servo targets (degrees).
     shoulder_targets_deg: list[float] = field(default_factory=lambda: [-60.0, 0.0, 60.0])
     hip_targets_deg: list[float] = field(default_factory=lambda: [-90.0, 0.0, 45.0])
@@ -56,13 +57,14 @@ class GiantSwingTaskConfig:
     # Tabular state: bar-angle bins x sign of its velocity x (optionally) current posture.
     # ``state_angle``: the angle those bins and that sign are of: ``hands`` (the hands' hinge
     # on the bar) or ``toe`` (the bar-to-toe line: the whole body's swing phase).
-    state_angle: str = "hands"
+    state_angle: str = "toe"
     bar_angle_bins: int = 12
     velocity_sign: bool = True
     # Classes of the bar's speed |velocity| (rad/s edges, increasing; empty: none): the
     # "dynamic information" Hara et al. (2011) embed in the giant-swing robot's state.
     bar_speed_edges: list[float] = field(default_factory=list)
-    include_posture: bool = True
+    # The posture is left out by default (third pass of the search: 9 x fewer states).
+    include_posture: bool = False
     # Protocol: control steps per episode, episodes per trial, leading random episodes.
     episode_steps: int = 1000
     episodes: int = 100

@@ -19,6 +19,7 @@ from dm_control import mujoco
 from dm_control.rl import control
 from dm_control.suite import base, common
 
+from lsq.swing import discretise
 from lsq.swing.config import GiantSwingTaskConfig
 
 BAR_HEIGHT = 0.6  # m above the (visual) floor; more than the robot's 0.4 m.
@@ -111,6 +112,22 @@ class Physics(mujoco.Physics):
         return float(-self.named.model.body_pos[["torso", "legs"], "z"].sum()) - float(
             self.named.model.site_pos["toe", "z"]
         )
+
+    def link_lengths(self) -> tuple[float, float, float]:
+        """Returns the arms', torso's and legs' lengths (m): hands to shoulder, to hip, to toe."""
+        z = self.named.model.body_pos
+        return (-float(z["torso", "z"]), -float(z["legs", "z"]),
+                -float(self.named.model.site_pos["toe", "z"]))  # fmt: skip
+
+    def toe_angle(self) -> float:
+        """Returns the angle of the bar-to-toe line (rad, wrapped; 0 hanging straight down)."""
+        qpos = self.named.data.qpos[list(JOINTS)]
+        return float(discretise.toe_angle(qpos, self.link_lengths())[0])
+
+    def toe_angle_rate(self) -> float:
+        """Returns the rate of ``toe_angle`` (rad/s)."""
+        qpos, qvel = self.named.data.qpos[list(JOINTS)], self.named.data.qvel[list(JOINTS)]
+        return float(discretise.toe_angle_rate(qpos, qvel, self.link_lengths()))
 
     def toe_height(self) -> float:
         """Returns the toes' height above the bar (m, negative below it)."""

@@ -344,8 +344,8 @@ def markdown(csv_path: Path) -> str:
             return value or "-"
 
     lines = [
-        "| # | changes from today's (base: RK4 20 ms) | distance | random: no rotation "
-        "(20 ms / 10 ms) | amplitude median deg (20 / 10 ms, KS p) | converged | screen: "
+        "| # | changes from the spec's base | distance | random: no rotation "
+        "(step / half step) | amplitude median deg (step / half, KS p) | converged | screen: "
         "giant swing / rotating | 1 | 3: first rotation s | 5: at end / median first | "
         "failed | wall s |",
         "|" + "---|" * 12,
@@ -365,35 +365,38 @@ def markdown(csv_path: Path) -> str:
     return "\n".join(lines)
 
 
-def plot(csv_path: Path, png: Path, first_pass: Path | None = None) -> None:
+def plot(
+    csv_path: Path, png: Path, first_pass: Path | None = None, base: dict | None = None
+) -> None:
     """Draw where the feasible region lies, against the servo torque limit: left, criterion
     2 (random episodes without a full rotation; the line at 0.9), with ``first_pass``'s
     candidates (implicitfast at 5 ms) in grey; right, the learning screen (share of the last
     10 episodes' (trial, episode) pairs that rotate, and that are giant-swing episodes;
-    the screen's threshold 0.3); filled: the step converged; green ring: passed."""
+    the screen's threshold 0.3); filled: the step converged; green ring: passed.  ``base``:
+    the spec's base (a candidate without a torque change has the base's torque)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import pandas as pd
 
-    def torque_of(rows):
+    def torque_of(rows, default=TODAY.servo_torque_limit):
         changes = rows["changes"].map(json.loads)
-        return changes.map(lambda c: c.get("servo_torque_limit", TODAY.servo_torque_limit))
+        return changes.map(lambda c: c.get("servo_torque_limit", default))
 
     rows = pd.read_csv(csv_path)
-    torque = torque_of(rows)
+    torque = torque_of(rows, (base or {}).get("servo_torque_limit", TODAY.servo_torque_limit))
     converged = rows.get("step_converged", pd.Series(False, index=rows.index)).astype(str) == "True"
     passed = rows["passed"].astype(str) == "True"
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8))
     if first_pass is not None and first_pass.exists():
         old = pd.read_csv(first_pass)
         left.scatter(torque_of(old), old["random_no_rotation"], color="grey", marker="s",
-                     label="implicitfast 5 ms (first pass)")  # fmt: skip
+                     label="an earlier pass (--first-pass)")  # fmt: skip
     left.scatter(torque[converged], rows["random_no_rotation"][converged], color="tab:blue",
-                 label="RK4 20 ms, converged")  # fmt: skip
+                 label="RK4, converged")  # fmt: skip
     left.scatter(torque[~converged], rows["random_no_rotation"][~converged], facecolors="none",
-                 edgecolors="tab:blue", label="RK4 20 ms, not converged at 10 ms")  # fmt: skip
+                 edgecolors="tab:blue", label="RK4, not converged at half the step")  # fmt: skip
     left.axhline(0.9, color="red", lw=0.8, ls="--")
     left.set_xlabel("servo torque limit (N m)")
     left.set_ylabel("random episodes without a full rotation")
@@ -435,7 +438,8 @@ def main(argv=None) -> None:
     parser.add_argument("--first-pass", help="with --plot: an earlier search's CSV, in grey")
     args = parser.parse_args(argv)
     if args.plot:
-        plot(Path(args.out), Path(args.plot), args.first_pass and Path(args.first_pass))
+        base = json.loads(Path(args.spec).read_text()).get("base", {})
+        plot(Path(args.out), Path(args.plot), args.first_pass and Path(args.first_pass), base)
         print(markdown(Path(args.out)))
         return
     spec = json.loads(Path(args.spec).read_text())

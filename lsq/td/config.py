@@ -22,7 +22,9 @@ class QLearningConfig:
 
     name: str = "q_learning"
     alpha: float = 0.1
-    gamma: float = 0.9
+    # 0.95 per 0.05-s control step: a horizon 1 / (1 - gamma) of 20 steps = 1 s, the 0.9 of
+    # the 0.1-s period before (docs/giant_swing.md, third pass of the calibration search)
+    gamma: float = 0.95
     alpha_schedule: str = "constant"
 
     def __post_init__(self) -> None:
@@ -48,7 +50,7 @@ class QSoftmaxConfig(QLearningConfig):
     """Q-learning choosing action a with probability exp(Q[s,a]/tau) / sum_b exp(Q[s,b]/tau)."""
 
     name: str = "q_softmax"
-    # Rewards lie in [0, 1] and Q in [0, 1/(1-gamma)] = [0, 10]; the Q gaps between
+    # Rewards lie in [0, 1] and Q in [0, 1/(1-gamma)] = [0, 20]; the Q gaps between
     # postures in one state are of the order of one step's reward differences (0.01-0.3).
     # tau = 0.1 makes a gap of 0.1 (a tenth of the reward range) an e-fold preference and
     # a gap of 0.3 a 20-fold one: greedy-ish once values separate, exploring before.

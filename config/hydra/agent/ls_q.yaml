@@ -4,7 +4,7 @@ defaults:
   - _self_
 name: ls_q  # option name (fixed)
 alpha: 0.1  # learning rate in (0, 1]; GIANT_SWING.md's measured starting point
-gamma: 0.9  # discount in [0, 1); Q then lies in [r_min, r_max] / (1 - gamma)
+gamma: 0.95  # discount in [0, 1): a 1-s horizon at the 0.05-s control period; Q in [r_min, r_max] / (1 - gamma)
 alpha_schedule: constant  # constant: alpha as above; harmonic: alpha = 1/N[s,a] (sample mean)
 normalize: global  # p from Q: reward-implied bounds (global), the state's min/max (per_state), or global width centred on the aspiration level (aspiration)
 aspiration: visit_mean  # with normalize=aspiration: visit_mean (sum N Q / sum N over the state's actions) or running (running average of the state's TD targets)

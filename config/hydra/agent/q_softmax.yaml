@@ -4,6 +4,6 @@ defaults:
   - _self_
 name: q_softmax  # option name (fixed)
 alpha: 0.1  # learning rate in (0, 1]; GIANT_SWING.md's measured starting point
-gamma: 0.9  # discount in [0, 1); Q then lies in [r_min, r_max] / (1 - gamma)
+gamma: 0.95  # discount in [0, 1): a 1-s horizon at the 0.05-s control period; Q in [r_min, r_max] / (1 - gamma)
 alpha_schedule: constant  # constant: alpha as above; harmonic: alpha = 1/N[s,a] (sample mean)
 tau: 0.1  # temperature > 0: a Q gap of tau is an e-fold preference (rewards in [0, 1])

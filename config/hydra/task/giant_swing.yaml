@@ -14,18 +14,18 @@ bar_damping: 0.001           # N m s/rad, hands on the bar; GIANT_SWING.md, the 
 joint_damping: 0.0           # N m s/rad, shoulder and hip; GIANT_SWING.md, the search's pick (docs)
 servo_kp: 2.0                # N m/rad, position-servo gain; GIANT_SWING.md starting point
 servo_kv: 0.05               # N m s/rad, servo velocity gain; GIANT_SWING.md starting point
-servo_torque_limit: 0.8      # N m, hobby-servo limit (0.4-1.5 N m); 0.4 cannot swing round under RK4 (docs: search)
-timestep: 0.02               # s, physics step (RK4): converged within 6% of amplitude; 0.01 is exact, 2 x cost (docs)
+servo_torque_limit: 1.2      # N m, hobby-servo limit (0.4-1.5 N m); the search's third-pass pick (docs: search)
+timestep: 0.01               # s, physics step (RK4): 5 substeps of the control period; converged (docs: timestep study)
 integrator: RK4              # MuJoCo integrator (RK4 | implicitfast | implicit | Euler); implicitfast 5 ms is not converged
-control_period: 0.1          # s, one action held per period; GIANT_SWING.md, paper's robot
+control_period: 0.05         # s, one action held per period; the search's third pass (0.1: GIANT_SWING.md)
 shoulder_targets_deg: [-60.0, 0.0, 60.0]   # shoulder servo targets of the 3 x 3 action grid
 hip_targets_deg: [-90.0, 0.0, 45.0]        # hip servo targets of the 3 x 3 action grid
 reward: height               # height: (z_toe + L) / 2L (paper); rotation: forward progress
-state_angle: hands           # the angle the state's bins and sign are of: hands (hinge on the bar) | toe (bar-to-toe line)
+state_angle: toe             # the angle the state's bins and sign are of: toe (bar-to-toe line: the swing phase) | hands (hinge on the bar)
 bar_angle_bins: 12           # uniform bins of the bar angle; paper's coarse state (METHODS 3)
 velocity_sign: true          # add the sign of the bar velocity to the state
 bar_speed_edges: []          # rad/s, increasing: speed classes of the state's angle rate (empty: none)
-include_posture: true        # add the current posture (last action) to the state
+include_posture: false       # add the current posture (last action) to the state; off: the search's third pass
 episode_steps: 1000          # control steps per episode; initial state restored (paper)
 episodes: 100                # episodes per trial; every curve has reached its plateau by 100 (docs)
 random_episodes: 1           # leading episodes of uniformly random actions (paper)
