@@ -115,7 +115,9 @@ experiments:
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       quick: {trials: 16, chunk: 16, trial: [task.episodes=40]}
-      paper: {trials: 100, chunk: 50}  # per-step overhead of the engine shared by 50 trials
+      # 50 trials, not the paper's 100: the paper-scale DAG's 40-minute budget (issue 11;
+      # docs/performance.md); one chunk of 50 per condition shares the engine's overhead
+      paper: {trials: 50, chunk: 50}
 
   swing_tuning:
     description: >-
@@ -161,15 +163,16 @@ experiments:
     description: >-
       Robustness of claims 2 and 3: every LS-Q reconstruction of docs/ls_q.md on every
       domain variant (the default, coarser and finer bar angle, no velocity sign, the
-      rotation reward, the pre-recalibration domain), against the tuned Q-learning
+      rotation reward, the pre-recalibration domain, the hands' state with the posture),
+      against the tuned Q-learning
       baselines; a specification is one (domain variant, reconstruction), its effect the
       reconstruction minus the better tuned Q-learning, paired by trial (lsq.robustness).
     analysis: swing_robustness
     seed: 20130204
     # one greedy evaluation episode at the end (claim 3's greedy_stagnant)
     trial: [task.greedy_evaluations=1]
-    # one job per condition and chunk runs the six problems one after another (they are
-    # different tasks, so no stacking): 11 jobs, not 66 jobs of a second's start-up each
+    # one job per condition and chunk runs the seven problems one after another (they are
+    # different tasks, so no stacking): 11 jobs, not 77 jobs of a second's start-up each
     batch: all
     problems:
       default: [task=giant_swing]
@@ -178,6 +181,8 @@ experiments:
       no_velocity_sign: [task=giant_swing, task.velocity_sign=false]  # the paper's incomplete state
       reward_rotation: [task=giant_swing, task.reward=rotation]
       hard: [task=giant_swing_hard]  # the domain before issue 12's recalibration
+      # the state of the second pass: the hands' hinge angle and the posture (216 states)
+      hands_state: [task=giant_swing, task.state_angle=hands, task.include_posture=true]
     conditions:
       # Every reconstruction in docs/ls_q.md's table, each alone on the default (global,
       # visits, values, argmax), plus the pairing that passed every sanity task at gamma 0.9

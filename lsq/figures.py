@@ -465,13 +465,22 @@ def motion_figures(trajectories: pd.DataFrame, conditions: dict, outdir: Path) -
     box = content_box([frame for _, _, frames in strips for frame in frames])
     images = [np.concatenate([f[box] for f in frames], axis=1) for _, _, frames in strips]
     aspect = images[0].shape[0] / images[0].shape[1]
+    # One strip a row; two a row from five conditions on, so that the figure fits a
+    # printed A4 page whatever the robot's reach (a rotating robot's box is square).
+    columns = 1 if len(strips) <= 4 else 2
+    rows_n = -(-len(strips) // columns)
+    strip_width = MAX_WIDTH_IN / columns
     fig, axes = plt.subplots(
-        len(strips),
-        1,
-        figsize=(MAX_WIDTH_IN, (MAX_WIDTH_IN * aspect + 0.35) * len(strips)),
+        rows_n,
+        columns,
+        figsize=(MAX_WIDTH_IN, (strip_width * aspect + 0.45) * rows_n),
         squeeze=False,
     )
-    for ax, (condition, trial, frames), image in zip(axes[:, 0], strips, images, strict=True):
+    for ax in axes.ravel()[len(strips) :]:
+        ax.axis("off")
+    for ax, (condition, trial, frames), image in zip(
+        axes.ravel()[: len(strips)], strips, images, strict=True
+    ):
         ax.imshow(image)
         width = image.shape[1] / len(frames)
         for k in range(1, len(frames)):
@@ -481,7 +490,10 @@ def motion_figures(trajectories: pd.DataFrame, conditions: dict, outdir: Path) -
         for spine in ax.spines.values():
             spine.set_edgecolor(colour(condition))
             spine.set_linewidth(2)
-        ax.set_title(f"{condition}, trial {trial}: 3 s of the last episode, left to right")
+        ax.set_title(
+            f"{condition}, trial {trial}: 3 s of the last episode"
+            + (", left to right" if columns == 1 else "")
+        )
     fig.tight_layout()
     save(fig, outdir, "filmstrip")
     # Two panels a row, three from five conditions on, so that it fits a printed page.

@@ -226,10 +226,11 @@ def robust_config(config: dict, **change) -> dict:
     return config
 
 
-def test_shipped_robustness_experiment_has_every_reconstruction_on_six_domains(config):
+def test_shipped_robustness_experiment_has_every_reconstruction_on_seven_domains(config):
     paper = Plan(config, "paper", validate=False)
     experiment = paper.experiments["swing_robustness"]
-    assert len(experiment.problems) == 6
+    assert len(experiment.problems) == 7
+    assert {"hard", "hands_state", "no_velocity_sign"} <= set(experiment.problems)
     spec = paper.robustness_spec("swing_robustness")
     assert len(spec["variants"]) == 9
     assert all(experiment.tuned[b][0] == "swing_tuning" for b in spec["baselines"])
