@@ -284,12 +284,18 @@ experiments:
       hanging: [task.initial_state=hanging]  # the paper's protocol
       suite_start: [task.initial_state=random]  # the suite's: uniform angles, at rest
     conditions:
-      # the untuned defaults: tuned selections would need an acrobot tuning experiment
-      # (swing_tuning's are the giant swing's), not in the paper DAG's budget
+      # the untuned defaults, and each agent's configuration selected by swing_tuning on
+      # the giant swing (issue 14: "the tuned configurations of the LS-Q issue"): a test of
+      # whether the giant swing's tuning carries over; an acrobot tuning experiment of its
+      # own is not in the paper DAG's budget
       q_egreedy: [agent=q_egreedy]
       q_softmax: [agent=q_softmax]
       ls_q: [agent=ls_q]
       ucb_q: [agent=ucb_q]
+      q_egreedy_tuned: {tuned: swing_tuning, group: q_egreedy}
+      q_softmax_tuned: {tuned: swing_tuning, group: q_softmax}
+      ls_q_tuned: {tuned: swing_tuning, group: ls_q}
+      ucb_q_tuned: {tuned: swing_tuning, group: ucb_q}
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=3, task.episode_steps=200]}
       quick: {trials: 16, chunk: 16, trial: [task.episodes=10]}
