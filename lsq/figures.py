@@ -31,6 +31,7 @@ from lsq.stats import read_stats, typical_trials  # noqa: E402
 
 MIN_FONT_PT = 10.0  # the report's body text is 12 pt (16 px); 80% of it is 9.6 pt
 MAX_WIDTH_IN = 7.2  # the printed text width of A4 with the report's 12 mm margins
+MAX_PRINT_HEIGHT_IN = 9.0  # of the 10.7-in printed A4 height, room left for a caption
 DPI = 150
 sns.set_theme(context="paper", style="whitegrid", palette="colorblind")
 plt.rcParams.update(
@@ -746,7 +747,10 @@ def forest_plot(effects: pd.DataFrame) -> plt.Figure:
     from matplotlib.ticker import MaxNLocator
 
     n = len(effects)
-    row_in, top_in, bottom_in = 0.62, 0.1, 0.75
+    top_in, bottom_in = 0.1, 0.75
+    # rows of 0.62 in, closer (down to 0.45) where that keeps the figure within a printed
+    # A4 page with its caption (MAX_PRINT_HEIGHT_IN): the paper-scale report has 15 rows
+    row_in = max(0.45, min(0.62, (MAX_PRINT_HEIGHT_IN - top_in - bottom_in) / max(n, 1)))
     height = n * row_in + top_in + bottom_in
     fig = plt.figure(figsize=(MAX_WIDTH_IN, height))
     for k, row in enumerate(effects.itertuples()):

@@ -304,3 +304,14 @@ def test_the_summary_headline_is_the_first_sentence_without_holm_p():
     assert summary.short_headline(headline) == (
         "Fraction stuck: ls − a = 0.50 [0.00, 1.00]; ls − b = 0.25 [−0.50, 0.75]."
     )
+
+
+def test_a_long_forest_plot_still_fits_a_printed_page():
+    # the paper-scale report has about 15 decisive effects: 0.62-in rows would make the
+    # figure taller than an A4 page (the browser check's print test found it)
+    effects = pd.DataFrame({"label": [f"claim {i}" for i in range(15)], "effect": 1.0,
+                            "ci_low": 0.5, "ci_high": 1.5, "significant": True})  # fmt: skip
+    width, height = figures.forest_plot(effects).get_size_inches()
+    assert width == figures.MAX_WIDTH_IN and height <= figures.MAX_PRINT_HEIGHT_IN
+    short = figures.forest_plot(effects.head(3)).get_size_inches()[1]
+    assert short == pytest.approx(3 * 0.62 + 0.85)  # few rows keep their full height
