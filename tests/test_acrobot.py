@@ -157,7 +157,10 @@ def test_the_experiment_and_its_claims_are_in_the_plan():
     config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     plan = Plan(config, "smoke", validate=False)
     acrobot = plan.experiments["acrobot"]
-    assert set(acrobot.conditions) == {"q_egreedy", "q_softmax", "ls_q", "ucb_q"}
+    # the main experiment's agents: their defaults and their swing_tuning selections
+    defaults = {"q_egreedy", "q_softmax", "ls_q", "ucb_q"}
+    assert set(acrobot.conditions) == defaults | {f"{name}_tuned" for name in defaults}
+    assert all(acrobot.tuned[f"{name}_tuned"][0] == "swing_tuning" for name in defaults)
     claims = {k: c for k, c in config["claims"].items() if c["experiments"] == ["acrobot"]}
     assert {c["judge"] for c in claims.values()} == {
         "swing_learns_faster",
