@@ -59,17 +59,23 @@ def toe_angle(qpos: np.ndarray, lengths) -> tuple[np.ndarray, np.ndarray]:
     return np.arctan2(u, w), (u, w)
 
 
-def toe_angle_rate(qpos: np.ndarray, qvel: np.ndarray, lengths) -> np.ndarray:
-    """Return d/dt of ``toe_angle``: (w du/dt - u dw/dt) / (u^2 + w^2), with
-    du/dt = sum_k l_k cos(phi_k) dphi_k/dt and dw/dt = -sum_k l_k sin(phi_k) dphi_k/dt."""
+def toe_angle_and_rate(qpos: np.ndarray, qvel: np.ndarray, lengths):
+    """Return ``toe_angle`` and its d/dt, (w du/dt - u dw/dt) / (u^2 + w^2), with
+    du/dt = sum_k l_k cos(phi_k) dphi_k/dt and dw/dt = -sum_k l_k sin(phi_k) dphi_k/dt,
+    from one evaluation of the sines and cosines (the engine's per-step path)."""
     phi = np.cumsum(np.asarray(qpos, dtype=float), axis=-1)
     dphi = np.cumsum(np.asarray(qvel, dtype=float), axis=-1)
     lengths = np.asarray(lengths, dtype=float)
-    u = (lengths * np.sin(phi)).sum(axis=-1)
-    w = (lengths * np.cos(phi)).sum(axis=-1)
-    du = (lengths * np.cos(phi) * dphi).sum(axis=-1)
-    dw = -(lengths * np.sin(phi) * dphi).sum(axis=-1)
-    return (w * du - u * dw) / (u * u + w * w)
+    ls, lc = lengths * np.sin(phi), lengths * np.cos(phi)
+    u, w = ls.sum(axis=-1), lc.sum(axis=-1)
+    du = (lc * dphi).sum(axis=-1)
+    dw = -(ls * dphi).sum(axis=-1)
+    return np.arctan2(u, w), (w * du - u * dw) / (u * u + w * w)
+
+
+def toe_angle_rate(qpos: np.ndarray, qvel: np.ndarray, lengths) -> np.ndarray:
+    """Return d/dt of ``toe_angle`` (``toe_angle_and_rate``'s second value)."""
+    return toe_angle_and_rate(qpos, qvel, lengths)[1]
 
 
 def wrap_angle(angle):

@@ -29,7 +29,7 @@ from lsq.engine import (  # noqa: F401  (the names this module has always export
     state_offsets,
 )
 from lsq.swing.config import GiantSwingTaskConfig
-from lsq.swing.discretise import Discretiser, n_actions, n_states, toe_angle, toe_angle_rate
+from lsq.swing.discretise import Discretiser, n_actions, n_states, toe_angle_and_rate
 from lsq.swing.domain import (
     JOINTS,
     ROTATION_SPEED,
@@ -127,8 +127,9 @@ class GiantSwingDomain:
         self._reward(state, out)
         if self._toe_state:
             qpos, qvel = state[:, self._qpos_slice], state[:, self._qvel_slice]
-            self.state_angle[...] = toe_angle(qpos, self._lengths)[0]
-            self.state_rate[...] = toe_angle_rate(qpos, qvel, self._lengths)
+            self.state_angle[...], self.state_rate[...] = toe_angle_and_rate(
+                qpos, qvel, self._lengths
+            )
         else:
             np.copyto(self.state_angle, out.angle)
             np.copyto(self.state_rate, out.velocity)
