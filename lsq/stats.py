@@ -214,35 +214,37 @@ BANDIT_SUMMARIES = (
     Summary("regret", True, at_last("regret")),
     Summary("accuracy", False, at_last("accuracy"), tested=False),
 )
-SWING_SUMMARIES = (
+# The learning and loop summaries both lockstep domains share: the reward's (first) and the
+# values', the late slope's and the greedy evaluations' (last).
+_LEARNING_SUMMARIES = (
     Summary("final_reward", False, at_last("reward", FINAL_FRACTION)),
     Summary("learning_reward", False, learning_mean("reward")),
     Summary("random_reward", False, random_mean("reward"), tested=False),
     Summary("gain_over_random", False, gain_over_random("reward"), tested=False),
-    Summary("first_swing_episode", True, first_swing_episode),
-    Summary("stagnant_fraction", True, learning_mean("stagnant")),
-    Summary("swinging_at_end", False, at_last("swinging", FINAL_FRACTION), tested=False),
-    Summary("giant_swing_at_end", False, giant_swing_at_end(FINAL_FRACTION)),
-    Summary("first_giant_swing_episode", True, first_giant_swing_episode),
+)
+_LOOP_SUMMARIES = (
     Summary("q_change", True, learning_mean("q_change"), tested=False),
     Summary("late_slope", False, late_slope("reward", LATE_FRACTION), tested=False),
     Summary("greedy_stagnant", True, last_evaluated("greedy_stagnant")),
     Summary("greedy_reward", False, last_evaluated("greedy_reward"), tested=False),
 )
+SWING_SUMMARIES = (
+    *_LEARNING_SUMMARIES,
+    Summary("first_swing_episode", True, first_swing_episode),
+    Summary("stagnant_fraction", True, learning_mean("stagnant")),
+    Summary("swinging_at_end", False, at_last("swinging", FINAL_FRACTION), tested=False),
+    Summary("giant_swing_at_end", False, giant_swing_at_end(FINAL_FRACTION)),
+    Summary("first_giant_swing_episode", True, first_giant_swing_episode),
+    *_LOOP_SUMMARIES,
+)
 # dm_control's acrobot (lsq.acrobot): the same learning, loop and greedy summaries; the
 # first success (tip held in the target) in place of the giant swing's rotations.
 ACROBOT_SUMMARIES = (
-    Summary("final_reward", False, at_last("reward", FINAL_FRACTION)),
-    Summary("learning_reward", False, learning_mean("reward")),
-    Summary("random_reward", False, random_mean("reward"), tested=False),
-    Summary("gain_over_random", False, gain_over_random("reward"), tested=False),
+    *_LEARNING_SUMMARIES,
     Summary("first_success_episode", True, first_success_episode),
     Summary("stagnant_fraction", True, learning_mean("stagnant")),
     Summary("success_at_end", False, at_last("success", FINAL_FRACTION)),
-    Summary("q_change", True, learning_mean("q_change"), tested=False),
-    Summary("late_slope", False, late_slope("reward", LATE_FRACTION), tested=False),
-    Summary("greedy_stagnant", True, last_evaluated("greedy_stagnant")),
-    Summary("greedy_reward", False, last_evaluated("greedy_reward"), tested=False),
+    *_LOOP_SUMMARIES,
     Summary("greedy_success", False, last_evaluated("greedy_success"), tested=False),
 )
 ANALYSES = {
