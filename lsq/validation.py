@@ -41,3 +41,12 @@ def check_choice(key: str, value: str, choices: Iterable[str]) -> None:
     choices = sorted(choices)
     if value not in choices:
         raise ConfigError(f"{key}={value!r} is not one of {choices}")
+
+
+def check_episode_protocol(task) -> None:
+    """Check the learning protocol both lockstep tasks share (``lsq.td.learn``): control steps
+    per episode, episodes per trial, leading random episodes, greedy evaluation episodes."""
+    check_range("task.episode_steps", task.episode_steps, 1, None)
+    check_range("task.episodes", task.episodes, 1, None)
+    check_range("task.random_episodes", task.random_episodes, 0, task.episodes)
+    check_range("task.greedy_evaluations", task.greedy_evaluations, 0, task.episodes)

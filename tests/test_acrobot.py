@@ -32,6 +32,8 @@ YAML = REPO / "config" / "hydra" / "task" / "acrobot.yaml"
         ("suite_task", "balance", "task.suite_task='balance' is not one of"),
         ("initial_state", "upright", "task.initial_state='upright' is not one of"),
         ("loop_max_period", 400, "task.loop_max_period=400 is out of range"),
+        ("random_episodes", 500, "task.random_episodes=500 is out of range"),
+        ("greedy_evaluations", -1, "task.greedy_evaluations=-1 is out of range"),
     ],
 )
 def test_bad_values_are_refused_naming_the_key(key, value, message):

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from lsq.swing.config import GiantSwingTaskConfig
-from lsq.validation import ConfigError, check_choice, check_range
+from lsq.validation import ConfigError, check_choice, check_episode_protocol, check_range
 
 # dm_control.suite.acrobot's tasks: swingup (dense tolerance of the tip to the target),
 # swingup_sparse (1 inside the target, 0 outside).
@@ -67,10 +67,7 @@ class AcrobotTaskConfig:
         check_range("task.success_time", self.success_time, 0.0, 1000.0, low_open=True)
         check_range("task.loop_window", self.loop_window, 2, None)
         check_range("task.loop_max_period", self.loop_max_period, 1, self.loop_window // 2)
-        check_range("task.episode_steps", self.episode_steps, 1, None)
-        check_range("task.episodes", self.episodes, 1, None)
-        check_range("task.random_episodes", self.random_episodes, 0, self.episodes)
-        check_range("task.greedy_evaluations", self.greedy_evaluations, 0, self.episodes)
+        check_episode_protocol(self)
 
     @property
     def control_period(self) -> float:

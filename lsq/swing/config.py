@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from lsq.validation import ConfigError, check_choice, check_range
+from lsq.validation import ConfigError, check_choice, check_episode_protocol, check_range
 
 REWARDS = ("height", "rotation")
 STATE_ANGLES = ("hands", "toe")
@@ -105,10 +105,7 @@ class GiantSwingTaskConfig:
             check_range("task.bar_speed_edges", value, 0.0, 1000.0, low_open=True)
         if any(b <= a for a, b in zip(edges, edges[1:], strict=False)):
             raise ConfigError(f"task.bar_speed_edges={edges!r} must be strictly increasing")
-        check_range("task.episode_steps", self.episode_steps, 1, None)
-        check_range("task.episodes", self.episodes, 1, None)
-        check_range("task.random_episodes", self.random_episodes, 0, self.episodes)
-        check_range("task.greedy_evaluations", self.greedy_evaluations, 0, self.episodes)
+        check_episode_protocol(self)
 
     @property
     def substeps(self) -> int:
