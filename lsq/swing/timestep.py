@@ -7,8 +7,9 @@ Per step: criterion 1 (random actions, ``stability_seeds`` x 10,000 control step
 divergence, max energy), criterion 2 (100 trials x 2 random episodes: fraction with no
 full rotation, Wilson 95% CI; the distribution of the maximum swing amplitude: quartiles,
 bootstrap CI of the median, two-sample Kolmogorov-Smirnov test against the finest step),
-criterion 3 (the reference controller's time to its first rotation, rotations in 30 s),
-and a short learning run (epsilon-greedy Q-learning, lsq.td, ``q_trials`` x
+criterion 3 (the reference controller's time to its first rotation, rotations in 30 s;
+and its spread: the median first rotation from 200 perturbed starts, bootstrap CI), and a
+short learning run (epsilon-greedy Q-learning, lsq.td, ``q_trials`` x
 ``q_episodes``: mean reward and giant-swing fraction of the last 10% of episodes, bootstrap
 CI over trials), with the wall time of each part.  Random streams are the same at
 every step (the same seeds), so differences are the integrator's.
@@ -18,6 +19,15 @@ median amplitude and of the learning run's final reward overlap the finest step'
 KS test does not reject at 5%, and the controller's first rotation is within 10% of the
 finest step's (or it rotates at neither).  The study picks the largest implicitfast step
 that agrees (``--configs``: the largest of the given configurations that agrees).
+
+Two later rules (the third study, docs/giant_swing.md, says why and what each picks):
+``agrees_ci`` replaces the single-trajectory controller check, which has no CI and which a
+chaotic swing fails under any change of step, by the overlap of the controller spread's
+CIs (``chosen_ci``); ``agrees_test`` asks more than overlapping CIs: stable, KS not
+rejecting, and every statistic with a CI (no-rotation fraction, median amplitude, the
+spread's median, final reward) within z 1.96 of the finest step's, its standard error
+from the CIs' widths (``chosen_test``: the default domain's step).
+    python -m lsq.swing.timestep --json F --add-spread   # adds both to an older study
 """
 
 from __future__ import annotations
@@ -26,6 +36,7 @@ import argparse
 import json
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 from scipy import stats as scipy_stats
@@ -82,6 +93,51 @@ def random_episodes(cfg: GiantSwingTaskConfig, *, trials: int, episodes: int, se
     return np.concatenate(rotated), np.concatenate(amplitude)
 
 
+def controller_spread(
+    cfg: GiantSwingTaskConfig,
+    postures,
+    *,
+    trials: int = 200,
+    prefix_steps: int = 20,
+    seconds: float = 30.0,
+    seed: int = STUDY_SEED,
+) -> dict:
+    """Return the reference controller's first rotation from ``trials`` perturbed starts:
+    from rest, a uniformly drawn number (0 to ``prefix_steps``) of uniformly random actions,
+    then the controller (``postures``) until ``seconds``.  The median first-rotation time
+    (s from the start, censored at ``seconds`` where a start never rotates) with its
+    bootstrap 95% CI: a statistic with a CI, where ``controller_check``'s single deterministic
+    trajectory has none (a chaotic swing can shift its first rotation by a swing cycle under
+    any change of step; docs/giant_swing.md)."""
+    rng = seeding.stream(seeding.trial_seeds(seed, 0, 1)[0], seeding.EVALUATION)
+    prefix = rng.integers(prefix_steps + 1, size=trials)
+    steps = round(seconds / cfg.control_period)
+    controller = calibrate.PumpingController(cfg, postures)
+    first = np.full(trials, np.inf)
+    with LockstepEngine(cfg, trials) as engine:
+        engine.reset()
+        acc = EpisodeAccumulator(trials, engine.n_actions, window=2, max_period=1)
+        angle, velocity = np.zeros(trials), np.zeros(trials)
+        for t in range(steps):
+            actions = controller.act(angle, velocity)
+            random = t < prefix
+            actions[random] = rng.integers(engine.n_actions, size=int(random.sum()))
+            out = engine.step(actions)
+            acc.update(out.states, actions, out.rewards, out.bar_angle)
+            angle, velocity = out.bar_angle.copy(), out.bar_velocity.copy()
+            newly = (acc.result().rotations > 0) & np.isinf(first)
+            first[newly] = (t + 1) * cfg.control_period
+    censored = np.minimum(first, seconds)
+    return {
+        "trials": trials,
+        "prefix_steps": prefix_steps,
+        "rotated_fraction": float(np.isfinite(first).mean()),
+        "first_rotation_median_s": float(np.median(censored)),
+        "first_rotation_median_ci_s": bootstrap_ci(censored, np.median),
+        "first_rotation_quartiles_s": np.quantile(censored, [0.25, 0.75]).tolist(),
+    }
+
+
 def measure(
     cfg: GiantSwingTaskConfig,
     *,
@@ -110,6 +166,9 @@ def measure(
     }
     out["_amplitude"] = amplitude
     out["controller"] = calibrate.controller_check(cfg)
+    out["controller_spread"] = controller_spread(
+        cfg, calibrate.REFERENCE_TABLES[out["controller"]["table"]], seed=seed
+    )
     learn = calibrate.learnability(
         cfg, trials=q_trials, episodes=q_episodes, episode_steps=cfg.episode_steps, seed=seed
     )
@@ -157,7 +216,69 @@ def agreement(row: dict, finest: dict) -> dict:
             row["learning"]["final_reward_ci"], finest["learning"]["final_reward_ci"]
         ),
     }
-    return {"ks_pvalue": float(ks.pvalue), **checks, "agrees": all(checks.values())}
+    out = {"ks_pvalue": float(ks.pvalue), **checks, "agrees": all(checks.values())}
+    return {**out, **spread_agreement(row, finest, checks)}
+
+
+def spread_agreement(row: dict, finest: dict, checks: dict) -> dict:
+    """Return the CI rule's agreement (``agrees_ci``): every check of ``checks`` but the
+    single-trajectory ``controller``, which the spread's CI overlap replaces (empty where
+    either row has no ``controller_spread``)."""
+    if "controller_spread" not in row or "controller_spread" not in finest:
+        return {}
+    spread = _overlap(
+        row["controller_spread"]["first_rotation_median_ci_s"],
+        finest["controller_spread"]["first_rotation_median_ci_s"],
+    )
+    others = {k: v for k, v in checks.items() if k != "controller"}
+    tests = difference_tests(row, finest)
+    return {
+        "controller_spread": spread,
+        "agrees_ci": spread and all(others.values()),
+        "difference_z": tests,
+        "agrees_test": bool(
+            checks["stable"] and checks["amplitude_ks"] and max(tests.values()) <= Z_95
+        ),
+    }
+
+
+Z_95 = 1.959964
+
+
+def _z(estimate, ci, estimate_ref, ci_ref) -> float:
+    """Return |estimate - estimate_ref| over the normal-approximation standard error of the
+    difference, each standard error taken from its 95% CI's width (0 where both are 0)."""
+    se = np.hypot((ci[1] - ci[0]) / (2 * Z_95), (ci_ref[1] - ci_ref[0]) / (2 * Z_95))
+    diff = abs(estimate - estimate_ref)
+    if se == 0:
+        return 0.0 if diff == 0 else float("inf")
+    return float(diff / se)
+
+
+def difference_tests(row: dict, finest: dict) -> dict:
+    """Return, per statistic with a CI, the z of its difference from ``finest``'s: the test
+    rule (``agrees_test``) asks every one to stay within 1.96 (no difference at 5%), where
+    the CI rule only asks the two 95% CIs to overlap (which they can do with a difference
+    significant at about 0.6%)."""
+    pairs = {
+        "no_rotation": ("random", "no_rotation_fraction", "no_rotation_ci"),
+        "amplitude_median": ("random", None, "amplitude_median_ci_deg"),
+        "controller_spread": (
+            "controller_spread",
+            "first_rotation_median_s",
+            "first_rotation_median_ci_s",
+        ),
+        "learning": ("learning", "final_reward", "final_reward_ci"),
+    }
+    out = {}
+    for name, (part, key, ci) in pairs.items():
+        a, b = row[part], finest[part]
+        if key is None:  # the amplitude's median is the middle quartile
+            est, est_ref = a["amplitude_quartiles_deg"][1], b["amplitude_quartiles_deg"][1]
+        else:
+            est, est_ref = a[key], b[key]
+        out[name] = _z(est, a[ci], est_ref, b[ci])
+    return out
 
 
 def stable_rk4_step(cfg: GiantSwingTaskConfig, steps=STEPS) -> float | None:
@@ -210,9 +331,30 @@ def study(cfg: GiantSwingTaskConfig, *, steps=STEPS, configs=None, log=print, **
     ]
     for row in rows:
         row.pop("_amplitude")
-    best = max(agreeing, key=lambda r: r["timestep"]) if agreeing else None
-    chosen = {"timestep": best["timestep"], "integrator": best["integrator"]} if best else None
-    return {"rows": rows, "chosen": chosen, "rk4_stable_step": rk4}
+    return {
+        "rows": rows,
+        "chosen": _largest(agreeing),
+        "chosen_ci": _largest(agreeing_ci(rows, configs)),
+        "chosen_test": _largest(agreeing_ci(rows, configs, "agrees_test")),
+        "rk4_stable_step": rk4,
+    }
+
+
+def agreeing_ci(rows: list, configs=None, rule: str = "agrees_ci") -> list:
+    """Return the rows that agree by ``rule`` (``spread_agreement``: the CI or test rule)."""
+    return [
+        r
+        for r in rows
+        if r["agreement"].get(rule) and (configs or r["integrator"] == "implicitfast")
+    ]
+
+
+def _largest(rows: list) -> dict | None:
+    """Return the largest step (and its integrator) of ``rows``, None if there is none."""
+    if not rows:
+        return None
+    best = max(rows, key=lambda r: r["timestep"])
+    return {"timestep": best["timestep"], "integrator": best["integrator"]}
 
 
 def _measured(cfg: GiantSwingTaskConfig, sizes: dict) -> dict:
@@ -267,6 +409,29 @@ def reference(cfg: GiantSwingTaskConfig, *, trials: int = 100, seed: int = STUDY
     return rows
 
 
+def add_spread(result: dict, cfg: GiantSwingTaskConfig, *, log=print) -> dict:
+    """Add ``controller_spread`` and the CI rule's agreement to a study's ``result`` (written
+    before the spread existed): every stable row's spread at its step, then ``chosen_ci``."""
+    check_keys = ("stable", "no_rotation", "amplitude_median", "amplitude_ks", "controller")
+    rows = result["rows"]
+    for row in rows:
+        if "diverged" in row:
+            continue
+        step_cfg = replace(cfg, timestep=row["timestep"], integrator=row["integrator"])
+        postures = calibrate.REFERENCE_TABLES[row["controller"]["table"]]
+        row["controller_spread"] = controller_spread(step_cfg, postures)
+        log(f"{row['integrator']} {1000 * row['timestep']:g} ms: {row['controller_spread']}")
+    finest = rows[0]
+    for row in rows:
+        if "diverged" not in row:
+            checks = {k: row["agreement"][k] for k in (*check_keys, "learning")}
+            row["agreement"].update(spread_agreement(row, finest, checks))
+    configs = result.get("rk4_stable_step") is None  # a --configs study: every integrator
+    result["chosen_ci"] = _largest(agreeing_ci(rows, configs))
+    result["chosen_test"] = _largest(agreeing_ci(rows, configs, "agrees_test"))
+    return result
+
+
 def cost(configs, *, trials: int = 50, steps: int = 400, repeats: int = 3) -> dict:
     """Return the engine's microseconds per trial-step (one thread, random actions) of
     each (timestep, integrator) in ``configs``, interleaved ``repeats`` times (min, median):
@@ -298,6 +463,11 @@ def main(argv=None) -> None:
     )
     parser.add_argument("--cost", action="store_true", help="only the engine's cost per step")
     parser.add_argument(
+        "--add-spread",
+        action="store_true",
+        help="add the controller's spread (and chosen_ci) to the study in --json",
+    )
+    parser.add_argument(
         "--configs",
         help="a JSON list of [timestep, integrator] pairs, the first the reference, e.g. "
         '[[0.005, "RK4"], [0.02, "RK4"]]',
@@ -306,6 +476,15 @@ def main(argv=None) -> None:
     cfg = GiantSwingTaskConfig(**json.loads(args.overrides or "{}"))
     if args.cost:
         print(json.dumps(cost([(0.005, "implicitfast"), (0.02, "RK4"), (0.01, "RK4")]), indent=1))
+        return
+    if args.add_spread:
+        from lsq.io import write_text
+
+        result = add_spread(json.loads(Path(args.json).read_text()), cfg)
+        write_text(args.json, json.dumps(result, indent=2, default=calibrate._plain))
+        print(
+            "chosen:", result["chosen"], "ci:", result["chosen_ci"], "test:", result["chosen_test"]
+        )
         return
     if args.reference:
         from lsq.io import write_text
