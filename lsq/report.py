@@ -37,6 +37,7 @@ from markupsafe import Markup
 from lsq import __version__, claims, io, precision, summary
 from lsq.plan import Plan
 from lsq.stats import read_stats
+from lsq.swing.config import GiantSwingTaskConfig
 from lsq.tuning import read_selection
 
 CAPTIONS = Path(__file__).resolve().parent.parent / "workflow" / "report" / "figures.rst"
@@ -616,6 +617,7 @@ def build(args: argparse.Namespace) -> str:
         forest=forest(effects),
         long_table=LONG_TABLE,
         provenance=provenance,
+        swing_default=GiantSwingTaskConfig(),  # the methods' "by default" values
     )
 
 

@@ -16,7 +16,7 @@ def test_defaults_are_the_documented_starting_point():
     cfg = GiantSwingTaskConfig()
     assert cfg.name == "giant_swing"
     assert (cfg.arm_length, cfg.torso_length, cfg.leg_length) == (0.12, 0.13, 0.15)
-    assert cfg.substeps == 5  # RK4 at 10 ms, 0.05-s control period (docs: calibration search)
+    assert cfg.substeps == 4  # RK4 at 12.5 ms, 0.05-s control period (docs: timestep study)
     assert GiantSwingTaskConfig(timestep=0.005).substeps == 10
     assert GiantSwingTaskConfig(control_period=0.1, timestep=0.005).substeps == 20
     assert cfg.body_length == pytest.approx(0.40)

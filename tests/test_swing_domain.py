@@ -31,9 +31,9 @@ def test_every_element_is_named_and_there_are_two_cameras(env):
 
 def test_model_has_no_contacts_and_uses_the_configured_integrator(env):
     model = env.physics.model
-    # RK4 at 10 ms, 5 substeps of the 0.05-s control period (docs/giant_swing.md)
+    # RK4 at 12.5 ms, 4 substeps of the 0.05-s control period (docs/giant_swing.md)
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
-    assert model.opt.timestep == pytest.approx(0.01)
+    assert model.opt.timestep == pytest.approx(0.0125)
     assert model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
     hard = load(GiantSwingTaskConfig(integrator="implicitfast", timestep=0.005)).physics.model
     assert hard.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST

@@ -14,7 +14,7 @@ from lsq.validation import ConfigError, check_choice, check_episode_protocol, ch
 REWARDS = ("height", "rotation")
 STATE_ANGLES = ("hands", "toe")
 INTEGRATORS = ("implicitfast", "RK4", "implicit", "Euler")  # MuJoCo's option/integrator
-MAX_TIMESTEP = 0.02  # s: the largest physics step of the timestep study (docs/giant_swing.md)
+MAX_TIMESTEP = 0.05  # s: the largest physics step of the timestep studies (docs/giant_swing.md)
 
 
 @dataclass
@@ -43,11 +43,12 @@ class GiantSwingTaskConfig:
     # (docs/giant_swing.md, calibration search).
     servo_torque_limit: float = 1.2
     # Physics step (s), MuJoCo integrator and control period (s); the control period is a
-    # whole number of steps.  RK4 at 10 ms, 5 substeps of the 0.05-s control period (the
+    # whole number of steps.  RK4 at 12.5 ms, 4 substeps of the 0.05-s control period (the
     # calibration search's third pass: at 0.1 s the robot turns once in about 5 decisions
-    # once it rotates); the timestep study found implicitfast at 5 ms (GIANT_SWING.md's)
-    # not converged, RK4 at 10 ms converged (docs/giant_swing.md).
-    timestep: float = 0.01
+    # once it rotates): the third timestep study's largest step with no significant
+    # difference from RK4 at 2.5 ms (25 ms diverges); implicitfast at 5 ms (GIANT_SWING.md's)
+    # is not converged, and diverges on this robot (docs/giant_swing.md, timestep study).
+    timestep: float = 0.0125
     integrator: str = "RK4"
     control_period: float = 0.05
     # Discrete actions: every (shoulder, hip) pair of these servo targets (degrees).
