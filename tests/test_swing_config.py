@@ -27,7 +27,7 @@ def test_defaults_are_the_documented_starting_point():
     ("key", "value", "message"),
     [
         ("bar_angle_bins", 0, "task.bar_angle_bins=0 is out of range"),
-        ("timestep", 0.025, "task.timestep=0.025 is out of range"),
+        ("timestep", 0.06, "task.timestep=0.06 is out of range"),
         ("integrator", "leapfrog", "task.integrator='leapfrog' is not one of"),
         ("reward", "speed", "task.reward='speed' is not one of"),
         ("control_period", 0.055, "not a whole number"),
