@@ -157,7 +157,8 @@ experiments:
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
-      paper: {trials: 10, chunk: 10}
+      # 30 episodes at paper scale (40 at 10 trials x 24 candidates: 480 s of a 48-min DAG)
+      paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
   swing_robustness:
     description: >-
@@ -217,9 +218,14 @@ experiments:
         chunk: 4
         trial: [task.episodes=10]
         problems: [default, bins6, no_velocity_sign]
-      # 10 trials x 40 episodes (+1 greedy): 54 specifications x 10 paired trials; about
-      # 1500 s of job time (docs/design.md, "Robustness of the verdicts")
-      paper: {trials: 10, chunk: 10, trial: [task.episodes=40]}
+      # 10 trials x 20 episodes (+1 greedy) on the issue's six domains (hands_state runs at
+      # no scale: add it here): 54 specifications x 10 paired trials, about 770 s of job
+      # time; 7 domains x 40 episodes took 1760 s and the DAG 48 min (docs/performance.md)
+      paper:
+        trials: 10
+        chunk: 10
+        trial: [task.episodes=20]
+        problems: [default, bins6, bins24, no_velocity_sign, reward_rotation, hard]
 
   swing_sensitivity:
     description: >-
@@ -246,7 +252,8 @@ experiments:
         trial: [task.episodes=3, task.episode_steps=200]
         problems: [alpha0.1_gamma0.9, alpha0.3_gamma0.8]
       quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
-      paper: {trials: 10, chunk: 10}
+      # 30 episodes at paper scale (the DAG's 40-minute budget; docs/performance.md)
+      paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
   swing_bins:
     description: >-
@@ -267,7 +274,8 @@ experiments:
         trial: [task.episodes=3, task.episode_steps=200]
         problems: [bar_angle_bins6, bar_angle_bins12]
       quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
-      paper: {trials: 10, chunk: 10}
+      # 30 episodes at paper scale, as swing_sensitivity
+      paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
   acrobot:
     description: >-
@@ -301,7 +309,8 @@ experiments:
       quick: {trials: 16, chunk: 16, trial: [task.episodes=10]}
       # 100 trials x 30 episodes (+2 greedy) per problem, one job per (problem, condition):
       # about 4 CPU minutes at the measured 9 us per trial-step (docs/acrobot.md, "Cost")
-      paper: {trials: 100, chunk: 100, trial: [task.episodes=30]}
+      # 50 trials (100 took 480 s of job time in a 48-minute DAG; docs/performance.md)
+      paper: {trials: 50, chunk: 50, trial: [task.episodes=30]}
 
 # The paper's claims (METHODS.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.

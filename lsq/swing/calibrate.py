@@ -39,6 +39,9 @@ TUNING_SEED = 20121201
 LEARNED_AT_END = 0.6  # criterion 5: fraction of trials in a giant swing at the end
 MIN_FIRST_GIANT_SWING = 5  # criterion 5: median first giant-swing episode, at least
 MIN_LEARNING_TRIALS = 20  # criterion 5 is judged on at least this many trials
+# ... and run on this many: at 20 the standard error of giant_swing_at_end near the 0.6
+# target is 0.11, so 10 and 12.5 ms gave 0.75 and 0.55 on one seed (docs/giant_swing.md)
+LEARNING_TRIALS = 50
 PAPER_EPISODES = 100  # criterion 5's protocol: 100 episodes of 1000 steps (docs)
 # Criterion 5's baseline: epsilon-greedy Q-learning with the parameters the calibration
 # search tuned for the default domain on its own seeds (SEARCH_SEED; docs/giant_swing.md,
@@ -270,6 +273,7 @@ def learnability(
     import pandas as pd
 
     from lsq import stats
+    from lsq.swing.timestep import wilson
     from lsq.td.config import QEpsilonGreedyConfig
     from lsq.td.learn import run_chunk
 
@@ -295,6 +299,8 @@ def learnability(
         "seed": seed,
         "agent": {k: getattr(agent, k) for k in ("name", "alpha", "gamma", "epsilon")},
         "giant_swing_at_end": float(at_end.mean()),
+        "giant_swing_at_end_ci": wilson(int(at_end.sum()), trials),
+        "giant_swing_at_end_per_trial": at_end.astype(float).tolist(),
         "median_first_giant_swing_episode": float(np.median(first)),
         "giant_swing_episodes_at_end": float(last["giant_swing"].mean()),
         "rotating_episodes_at_end": float((last["rotations"] > 0).mean()),
@@ -327,7 +333,7 @@ def main(argv=None) -> None:
         "--skip-learnable", action="store_true", help="skip criterion 5 (minutes of CPU)"
     )
     parser.add_argument(
-        "--learn-trials", type=int, default=MIN_LEARNING_TRIALS, help="trials of criterion 5"
+        "--learn-trials", type=int, default=LEARNING_TRIALS, help="trials of criterion 5"
     )
     parser.add_argument(
         "--overrides",

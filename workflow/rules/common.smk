@@ -29,11 +29,18 @@ def swing_experiments():
     ]
 
 
+# Longest first: the tuning's short jobs gate every tuned condition (2); the main
+# experiment's and the robustness's long jobs and chains (1) start before the short ones
+# (0), which fill the two cores at the end instead of a long job trailing alone (the
+# 48-minute paper DAG ended on one robustness job, started last; docs/performance.md).
+PRIORITY = {"swing_tuning": 2, "swing": 1, "swing_robustness": 1}
+
+
 def chain_priority(wildcards):
-    """Jobs of the experiments with the longest chain after their trials (table, stats,
-    the trajectories' re-simulation, figures) run first, so the chain overlaps the other
-    experiments' trials instead of trailing them."""
-    return 1 if PLAN.analysis(wildcards.experiment) == "swing" else 0
+    """Jobs of the experiments with the longest jobs and chains after their trials (table,
+    stats, the trajectories' re-simulation, figures) run first (``PRIORITY``), so the
+    chain overlaps the other experiments' trials instead of trailing them."""
+    return PRIORITY.get(PLAN.analysis(wildcards.experiment), 0)
 
 
 def _tuned_selection_file(wildcards):
