@@ -226,11 +226,15 @@ def robust_config(config: dict, **change) -> dict:
     return config
 
 
-def test_shipped_robustness_experiment_has_every_reconstruction_on_seven_domains(config):
+def test_shipped_robustness_experiment_has_every_reconstruction_on_the_issues_domains(config):
     paper = Plan(config, "paper", validate=False)
     experiment = paper.experiments["swing_robustness"]
-    assert len(experiment.problems) == 7
-    assert {"hard", "hands_state", "no_velocity_sign"} <= set(experiment.problems)
+    # issue 11's five domains and issue 12's giant_swing_hard; hands_state is declared, at
+    # no scale (the 40-minute budget)
+    assert set(experiment.problems) == {
+        "default", "bins6", "bins24", "no_velocity_sign", "reward_rotation", "hard"
+    }  # fmt: skip
+    assert "hands_state" in config["experiments"]["swing_robustness"]["problems"]
     spec = paper.robustness_spec("swing_robustness")
     assert len(spec["variants"]) == 9
     assert all(experiment.tuned[b][0] == "swing_tuning" for b in spec["baselines"])
