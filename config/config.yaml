@@ -100,6 +100,9 @@ experiments:
     # both LS-Qs are compared with every other condition (tests.csv; Holm per problem and
     # metric over both targets' tests): the default (claims 2, 3) and the tuned one
     target: [ls_q, ls_q_tuned]
+    # criterion 5 of the domain's calibration ("epsilon-greedy Q-learning with parameters
+    # tuned on tuning seeds", issue 12) runs this condition's agent on the calibration's seed
+    calibration_agent: q_egreedy_tuned
     # two greedy evaluation episodes, halfway and at the end (claim 3's second measure)
     trial: [task=giant_swing, task.greedy_evaluations=2]
     conditions:

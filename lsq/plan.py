@@ -194,6 +194,12 @@ class Experiment:
             check_not_reserved(f"experiment {self.name!r}", override)
         if self.scale not in self.spec["scales"]:
             raise ConfigError(f"experiment {self.name!r} has no size for scale {self.scale!r}")
+        agent = self.spec.get("calibration_agent")
+        if agent is not None and agent not in self.conditions:
+            raise ConfigError(
+                f"experiment {self.name!r}: calibration_agent={agent!r} is not one of its "
+                f"conditions {sorted(self.conditions)}"
+            )
         batch = self.spec.get("batch", 1)
         if batch != "all" and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
             raise ConfigError(
@@ -587,6 +593,41 @@ class Plan:
             if chunk.condition not in spec.tuned:
                 return chunk
         raise ValueError(f"experiment {experiment!r} has no untuned condition")
+
+    def calibration_agent(
+        self, experiment: str, selection: dict[str, list[str]] | None = None
+    ) -> dict | None:
+        """Return the agent fields (``agent.KEY=VALUE`` overrides, parsed as YAML) of the
+        experiment's ``calibration_agent`` condition, for criterion 5 of its calibration
+        (``selection``: the tuning's choice, for a tuned condition); None if it names none."""
+        spec = self.experiments[experiment]
+        name = spec.spec.get("calibration_agent")
+        if name is None:
+            return None
+        if name in spec.tuned:
+            tuning, group = spec.tuned[name]
+            if selection is None or group not in selection:
+                raise ValueError(f"calibration_agent {name!r} needs {tuning!r}'s selection")
+            overrides = selection[group]
+        else:
+            overrides = spec.conditions[name]
+        fields = {}
+        for override in overrides:
+            key, _, value = override.partition("=")
+            if key == "agent" and value != "q_egreedy":
+                raise ConfigError(
+                    f"experiment {experiment!r}: calibration_agent={name!r} runs agent={value}; "
+                    "criterion 5 is epsilon-greedy Q-learning's (agent=q_egreedy)"
+                )
+            if key.startswith("agent."):
+                fields[key.removeprefix("agent.")] = yaml.safe_load(value)
+        return fields
+
+    def calibration_tuning(self, experiment: str) -> str | None:
+        """Return the tuning experiment whose selection the calibration's agent takes."""
+        spec = self.experiments[experiment]
+        tuned = spec.tuned.get(spec.spec.get("calibration_agent"))
+        return tuned[0] if tuned else None
 
     def tuning_experiments(self) -> list[str]:
         """Return the experiments that tune (have ``tuning`` groups)."""

@@ -155,3 +155,39 @@ def test_no_group_counts_two_readings_that_act_alike(config):
                              for o in overrides]  # fmt: skip
             resolved.append(tuple(overrides))
         assert len(set(resolved)) == len(resolved), group
+
+
+def test_criterion_5_runs_the_tuned_epsilon_greedy_selection(config):
+    plan = Plan(config, "smoke", validate=False)
+    assert plan.calibration_tuning("swing") == "swing_tuning"
+    selection = {"q_egreedy": ["agent=q_egreedy", "agent.epsilon=0.05", "agent.alpha=0.3"]}
+    assert plan.calibration_agent("swing", selection) == {"epsilon": 0.05, "alpha": 0.3}
+    with pytest.raises(ValueError, match="needs 'swing_tuning'"):
+        plan.calibration_agent("swing", None)
+    wrong = {"q_egreedy": ["agent=ls_q", "agent.alpha=0.3"]}
+    with pytest.raises(ConfigError, match="criterion 5 is epsilon-greedy"):
+        plan.calibration_agent("swing", wrong)
+    untuned = copy.deepcopy(config)
+    untuned["experiments"]["swing"]["calibration_agent"] = "q_egreedy"
+    plan = Plan(untuned, "smoke", validate=False)
+    assert plan.calibration_tuning("swing") is None
+    assert plan.calibration_agent("swing") == {}  # the condition's defaults
+    del untuned["experiments"]["swing"]["calibration_agent"]
+    assert Plan(untuned, "smoke", validate=False).calibration_agent("swing") is None
+
+
+def test_a_calibration_agent_that_is_not_a_condition_is_refused(config):
+    bad = copy.deepcopy(config)
+    bad["experiments"]["swing"]["calibration_agent"] = "q_egredy_tuned"
+    with pytest.raises(ConfigError, match="calibration_agent='q_egredy_tuned' is not one of"):
+        Plan(bad, "smoke", validate=False)
+
+
+def test_criterion_5_defaults_are_the_epsilon_greedy_agents():
+    # calibrate --agent fills what a calibration_agent leaves out from CRITERION_5_AGENT: so
+    # an untuned q_egreedy condition means the agent's own defaults
+    from lsq.swing.calibrate import CRITERION_5_AGENT
+    from lsq.td.config import QEpsilonGreedyConfig
+
+    defaults = QEpsilonGreedyConfig()
+    assert CRITERION_5_AGENT == {k: getattr(defaults, k) for k in CRITERION_5_AGENT}

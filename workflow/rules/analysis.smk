@@ -48,6 +48,8 @@ rule robustness:
 
 
 rule calibration:
+    input:
+        unpack(calibration_input),
     output:
         "results/calibration/{experiment}.json",
     log:
@@ -66,9 +68,11 @@ rule calibration:
         size={"smoke": "--quick", "quick": "--stability-seeds 20 --skip-learnable"}.get(
             PLAN.scale, ""
         ),
+        # criterion 5's agent: the experiment's calibration_agent (the tuned epsilon-greedy)
+        agent=calibration_agent,
     shell:
         "{params.python} -m lsq.swing.calibrate {params.size} --skip-q --threads 1 "
-        "--overrides {params.overrides:q} --json {output:q} > {log:q} 2>&1"
+        "--overrides {params.overrides:q} {params.agent:q} --json {output:q} > {log:q} 2>&1"
 
 
 rule trajectories:

@@ -65,3 +65,19 @@ def chunk_selection(wildcards):
     """
     path = _tuned_selection_file(wildcards)
     return None if path is None else read_selection(path)
+
+
+def calibration_input(wildcards):
+    """The calibration waits for the selection its criterion-5 agent takes, if tuned."""
+    tuning = PLAN.calibration_tuning(wildcards.experiment)
+    return {} if tuning is None else {"tuning": checkpoints.tuning.get(experiment=tuning).output[0]}
+
+
+def calibration_agent(wildcards):
+    """``--agent JSON`` for criterion 5 (the experiment's calibration_agent), or nothing."""
+    tuning = PLAN.calibration_tuning(wildcards.experiment)
+    selection = None
+    if tuning is not None:
+        selection = read_selection(checkpoints.tuning.get(experiment=tuning).output[0])
+    fields = PLAN.calibration_agent(wildcards.experiment, selection)
+    return [] if fields is None else ["--agent", json.dumps(fields)]

@@ -99,6 +99,11 @@ properties:
           properties:
             variants: {type: array, items: {$ref: "#/$defs/name"}}
             baselines: {type: array, items: {$ref: "#/$defs/name"}}
+        calibration_agent:
+          $ref: "#/$defs/name"
+          description: >-
+            the condition (tuned or not) whose epsilon-greedy agent the domain calibration's
+            criterion 5 runs (default: lsq.swing.calibrate.CRITERION_5_AGENT)
         trial: {$ref: "#/$defs/overrides"}
         problems: {$ref: "#/$defs/named_overrides"}
         sweep:
