@@ -190,4 +190,4 @@ def test_criterion_5_defaults_are_the_epsilon_greedy_agents():
     from lsq.td.config import QEpsilonGreedyConfig
 
     defaults = QEpsilonGreedyConfig()
-    assert CRITERION_5_AGENT == {k: getattr(defaults, k) for k in CRITERION_5_AGENT}
+    assert {k: getattr(defaults, k) for k in CRITERION_5_AGENT} == CRITERION_5_AGENT
