@@ -531,6 +531,7 @@ def build(args: argparse.Namespace) -> str:
                 "calibration": calibration_of(results, name, stats["trials"])
                 if analysis == "swing"
                 else None,
+                "calibration_agent": experiment.spec.get("calibration_agent"),
                 "final": compact_final(stats["final"]),
                 "final_rows": len(stats["final"]),
                 "levelling": claims.levelling(stats["final"])
