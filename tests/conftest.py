@@ -57,6 +57,8 @@ def keep_experiments(config: dict, names, conditions: dict | None = None) -> dic
         target = spec.get("target")
         if isinstance(target, list):
             spec["target"] = [t for t in target if t in spec["conditions"]]
+        if spec.get("calibration_agent") not in (None, *spec["conditions"]):
+            del spec["calibration_agent"]  # its condition is cut: the search's agent
     config["experiments"] = experiments
     return trim_claims(config)
 

@@ -26,6 +26,7 @@ def small(config: dict, condition: list[str], problem: list[str] | None = None) 
     if name == "swing":
         problem = problem[1:]
     experiment["conditions"] = {"probe": condition}
+    experiment.pop("calibration_agent", None)  # its condition is gone
     experiment["problems"] = {
         "probe": problem or (["task.probs=[0.6,0.4]"] if name == "bandit" else [])
     }
