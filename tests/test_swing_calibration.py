@@ -56,6 +56,8 @@ def test_calibration_command_calibrates_the_task_of_the_given_overrides(tmp_path
     learnable = numbers["criteria"]["learnable"]
     assert {"giant_swing_at_end", "median_first_giant_swing_episode", "passed"} <= set(learnable)
     assert learnable["trials"] == 3 and learnable["passed"] is False  # fewer than 20 trials
+    low, high = learnable["giant_swing_at_end_ci"]  # Wilson: contains the estimate
+    assert 0 <= low <= learnable["giant_swing_at_end"] <= high <= 1
     assert numbers["criteria"]["not_trivial"]["passed"] == (
         numbers["random_actions"]["no_rotation_fraction"] >= 0.9
     )

@@ -447,7 +447,7 @@ def criteria(stability: dict, randomness: dict, controller: dict, learnable: dic
     }
     keys = (
         "trials", "episodes", "seed", "agent", "giant_swing_at_end",
-        "median_first_giant_swing_episode",
+        "giant_swing_at_end_ci", "median_first_giant_swing_episode",
     )  # fmt: skip
     out["learnable"] = (
         {"passed": None}
