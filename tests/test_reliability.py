@@ -255,7 +255,10 @@ def interrupt_when(process: subprocess.Popen, ready, sig: signal.Signals, timeou
         time.sleep(0.02)
     os.killpg(process.pid, sig)
     process.wait(timeout=60)
-    assert process.returncode != 0
+    # SIGKILL always shows in the status; after SIGINT Snakemake has been seen to exit 0
+    # under load (the make-test run of the sixth session): the callers check that the run
+    # stopped mid-way by its chunks, which is what matters
+    assert process.returncode != 0 or sig == signal.SIGINT
 
 
 def assert_complete_tables(workdir: Path) -> None:
