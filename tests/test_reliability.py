@@ -282,7 +282,9 @@ def incomplete_files(workdir: Path) -> tuple[set[Path], str]:
 def test_interrupted_runs_resume(tmp_path, clean):
     """SIGINT, then SIGKILL of the whole group, then a rerun: complete, minimal, equal."""
     workdir = tmp_path / "faults"
-    config = small_config(batch=1)  # a job per problem: enough jobs to stop between
+    # a job per problem and per 6 bandit trials (26 jobs): enough to stop between, even when
+    # the 12.5-ms giant swing's chunks finish fast on a loaded machine
+    config = small_config({"bandit": 6}, batch=1)
     write_config(workdir, config)
     every = expected_chunks(config)
 
