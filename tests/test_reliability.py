@@ -236,23 +236,16 @@ def start(workdir: Path, *args: str) -> tuple[subprocess.Popen, Path]:
     return process, log
 
 
-def finished_trials(log: Path) -> int:
-    """Return how many trial jobs Snakemake has recorded as finished, from its output.
-
-    Snakemake logs "Finished jobid" after it has stored the job's metadata, so these
-    chunks are complete in its eyes (a chunk file can exist before that, and is then
-    'incomplete' if the run is stopped in between).
-    """
-    return len(re.findall(r"Finished jobid: \d+ \(Rule: trial\)", log.read_text()))
-
-
-def interrupt_when(process: subprocess.Popen, ready, sig: signal.Signals, timeout=120) -> None:
+def interrupt_when(
+    process: subprocess.Popen, ready, sig: signal.Signals, timeout=120, settle=1.0
+) -> None:
     """Send ``sig`` to ``process``'s whole group as soon as ``ready()``; wait for it to end."""
     deadline = time.monotonic() + timeout
     while not ready():
         assert process.poll() is None, "the run ended before it could be interrupted"
         assert time.monotonic() < deadline, "no trial chunk finished in time"
         time.sleep(0.02)
+    time.sleep(settle)  # let Snakemake record the job that made ``ready`` true
     os.killpg(process.pid, sig)
     process.wait(timeout=60)
     # SIGKILL always shows in the status; after SIGINT Snakemake has been seen to exit 0
@@ -289,15 +282,18 @@ def test_interrupted_runs_resume(tmp_path, clean):
     every = expected_chunks(config)
 
     # Ctrl-C (SIGINT to the group) once some but not all chunks are finished.
+    # (Ready when a chunk is on disk under its final name: Snakemake's own "Finished" lines
+    # reached the log too late under make test's load, after every job had run.)
     process, log = start(workdir)
-    interrupt_when(process, lambda: finished_trials(log) >= 1, signal.SIGINT)
+    interrupt_when(process, lambda: len(chunk_mtimes(workdir)) >= 1, signal.SIGINT)
     after_interrupt = chunk_mtimes(workdir)
     assert 0 < len(after_interrupt) < len(every)
     assert_complete_tables(workdir)
 
     # Start again (the flag: see RESUME); SIGKILL snakemake and its jobs mid-run.
     process, log = start(workdir, *RESUME)
-    interrupt_when(process, lambda: finished_trials(log) >= 1, signal.SIGKILL)
+    done = len(after_interrupt)
+    interrupt_when(process, lambda: len(chunk_mtimes(workdir)) > done, signal.SIGKILL)
     before = chunk_mtimes(workdir)
     assert len(before) < len(every), "the killed run did not stop mid-way"
     assert_complete_tables(workdir)
