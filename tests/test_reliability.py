@@ -232,6 +232,9 @@ def start(workdir: Path, *args: str) -> tuple[subprocess.Popen, Path]:
             stderr=subprocess.STDOUT,
             env=snakemake_env(),
             start_new_session=True,
+            # pytest-xdist's workers ignore SIGINT, and a Python started with SIGINT ignored
+            # keeps ignoring it: restore the default so Snakemake sees the Ctrl-C
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         )
     return process, log
 
