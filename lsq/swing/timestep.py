@@ -324,24 +324,21 @@ def study(cfg: GiantSwingTaskConfig, *, steps=STEPS, configs=None, log=print, **
         else:
             row["agreement"] = agreement(row, finest)
     # the largest agreeing step (implicitfast only, unless ``configs`` names the candidates)
-    agreeing = [
-        r
-        for r in rows
-        if r["agreement"]["agrees"] and (configs or r["integrator"] == "implicitfast")
-    ]
+    agreeing = agreeing_by(rows, configs, "agrees")
     for row in rows:
         row.pop("_amplitude")
     return {
         "rows": rows,
         "chosen": _largest(agreeing),
-        "chosen_ci": _largest(agreeing_ci(rows, configs)),
-        "chosen_test": _largest(agreeing_ci(rows, configs, "agrees_test")),
+        "chosen_ci": _largest(agreeing_by(rows, configs)),
+        "chosen_test": _largest(agreeing_by(rows, configs, "agrees_test")),
         "rk4_stable_step": rk4,
     }
 
 
-def agreeing_ci(rows: list, configs=None, rule: str = "agrees_ci") -> list:
-    """Return the rows that agree by ``rule`` (``spread_agreement``: the CI or test rule)."""
+def agreeing_by(rows: list, configs=None, rule: str = "agrees_ci") -> list:
+    """Return the rows that agree by ``rule`` (``agrees``: the declared one; ``agrees_ci``,
+    ``agrees_test``: ``spread_agreement``'s), implicitfast only unless ``configs``."""
     return [
         r
         for r in rows
@@ -427,8 +424,8 @@ def add_spread(result: dict, cfg: GiantSwingTaskConfig, *, log=print) -> dict:
             checks = {k: row["agreement"][k] for k in (*check_keys, "learning")}
             row["agreement"].update(spread_agreement(row, finest, checks))
     configs = result.get("rk4_stable_step") is None  # a --configs study: every integrator
-    result["chosen_ci"] = _largest(agreeing_ci(rows, configs))
-    result["chosen_test"] = _largest(agreeing_ci(rows, configs, "agrees_test"))
+    result["chosen_ci"] = _largest(agreeing_by(rows, configs))
+    result["chosen_test"] = _largest(agreeing_by(rows, configs, "agrees_test"))
     return result
 
 
