@@ -117,7 +117,9 @@ experiments:
       ucb_q_tuned: {tuned: swing_tuning, group: ucb_q}
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
-      quick: {trials: 16, chunk: 16, trial: [task.episodes=40]}
+      # quick scale, everything included, is budgeted at 5 min on 2 cores (issue 11): a look
+      # at the whole pipeline, not a result (docs/performance.md)
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=30]}
       # 50 trials, not the paper's 100: the paper-scale DAG's 40-minute budget (issue 11;
       # docs/performance.md); one chunk of 50 per condition shares the engine's overhead
       paper: {trials: 50, chunk: 50}
@@ -134,6 +136,11 @@ experiments:
       # the rule, declared before anything runs: the best mean learning reward (mean
       # reward over the learning episodes, a summary of lsq.stats) over the tuning trials
       select: {metric: learning_reward}
+      # one job per group: its candidates run in one process, and those that differ only
+      # in numbers in one engine (lsq.td.learn.run_chunks), sharing its per-step overhead
+      # (a 10-trial job paid 46 us of CPU per trial-step, a 50-trial one 36); 7 engines
+      # and 4 jobs, not 24 (docs/performance.md)
+      stack: true
       groups:
         q_egreedy:
           base: [agent=q_egreedy]
@@ -159,7 +166,7 @@ experiments:
           grid: {agent.normalize: [global, per_state], agent.alpha: [0.05, 0.1, 0.3]}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=15]}
       # 30 episodes at paper scale (40 at 10 trials x 24 candidates: 480 s of a 48-min DAG)
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
@@ -217,10 +224,10 @@ experiments:
         trial: [task.episodes=3, task.episode_steps=100]
         problems: [default, no_velocity_sign]
       quick:
-        trials: 4
-        chunk: 4
+        trials: 3
+        chunk: 3
         trial: [task.episodes=10]
-        problems: [default, bins6, no_velocity_sign]
+        problems: [default, no_velocity_sign]
       # 10 trials x 20 episodes (+1 greedy) on the issue's six domains (hands_state runs at
       # no scale: add it here): 54 specifications x 10 paired trials, about 770 s of job
       # time; 7 domains x 40 episodes took 1760 s and the DAG 48 min (docs/performance.md)
@@ -254,7 +261,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=3, task.episode_steps=200]
         problems: [alpha0.1_gamma0.9, alpha0.3_gamma0.8]
-      quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=15]}
       # 30 episodes at paper scale (the DAG's 40-minute budget; docs/performance.md)
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
@@ -276,7 +283,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=3, task.episode_steps=200]
         problems: [bar_angle_bins6, bar_angle_bins12]
-      quick: {trials: 4, chunk: 4, trial: [task.episodes=20]}
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=15]}
       # 30 episodes at paper scale, as swing_sensitivity
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
@@ -309,7 +316,7 @@ experiments:
       ucb_q_tuned: {tuned: swing_tuning, group: ucb_q}
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 16, chunk: 16, trial: [task.episodes=10]}
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=10]}
       # 100 trials x 30 episodes (+2 greedy) per problem, one job per (problem, condition):
       # about 4 CPU minutes at the measured 9 us per trial-step (docs/acrobot.md, "Cost")
       # 50 trials (100 took 480 s of job time in a 48-minute DAG; docs/performance.md)

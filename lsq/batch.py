@@ -1,4 +1,4 @@
-"""Simulate one chunk of trials of one condition on several problems, in one process.
+"""Simulate one chunk of trials of several (problem, condition) pairs, in one process.
 
     python -m lsq.batch --output results/trials/bandit_grid/batch-000/ls/chunk-000.parquet \
         --problem '["task=bandit", "task.probs=[0.15,0.05]", "agent=ls", ...]' \
@@ -9,8 +9,11 @@ would take for that problem alone.  A job per problem costs about a second of st
 (Python, NumPy, pandas, Hydra) whatever its size; an experiment whose problems are small
 (the bandit grid: 45 problems of a few seconds each) sets ``batch`` in config.yaml and
 pays it once.  The bandit simulator also stacks the problems into one vectorised
-simulation.  The table holds every problem's rows, each exactly as ``lsq.trial`` would
-compute it alone; beside it, the resolved config of each problem, one YAML document each.
+simulation.  A tuning experiment with ``tuning.stack`` runs each group's candidates (one
+problem, several conditions) the same way: the giant-swing engine steps those that differ
+only in numbers together (``lsq.td.learn.run_chunks``), sharing its per-step overhead.
+The table holds every pair's rows, each exactly as ``lsq.trial`` would compute it alone;
+beside it, the resolved config of each pair, one YAML document each.
 Both files are written atomically; a failure writes neither.
 """
 
@@ -65,11 +68,11 @@ def main(argv: list[str] | None = None) -> None:
             except Exception as error:  # Hydra's errors name the override
                 log.error("invalid config %s: %s", overrides, error)
                 sys.exit(2)
-    problems = [cfg.problem for cfg in cfgs]
-    if len(set(problems)) != len(problems):
-        log.error("a problem appears twice in one batch: %s", problems)
+    pairs = [f"{cfg.problem}/{cfg.condition}" for cfg in cfgs]
+    if len(set(pairs)) != len(pairs):
+        log.error("a (problem, condition) appears twice in one batch: %s", pairs)
         sys.exit(2)
-    log.info("%d problems: %s", len(cfgs), ", ".join(problems))
+    log.info("%d problems x conditions: %s", len(cfgs), ", ".join(pairs))
     try:
         tables = run_many(cfgs)
     except (ConfigError, RuntimeError) as error:

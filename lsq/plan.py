@@ -34,6 +34,13 @@ LS_Q_AGENT = "ls_q"
 # The directory of a job that simulates several problems together (``batch`` > 1).
 BATCH_REGEX = r"batch-[0-9]+"
 BATCH_PATTERN = re.compile(f"^{BATCH_REGEX}$")
+# The directory of a job that simulates a tuning group's candidates together
+# (``tuning.stack``), in place of a condition's name.
+STACK_REGEX = r"stack-[0-9]+"
+STACK_PATTERN = re.compile(f"^{STACK_REGEX}$")
+# The problem wildcard of a job that runs ``lsq.batch``: a batch of problems, or any
+# problem whose condition directory is a stack (the lookahead reads the path's next part).
+BATCH_JOB_REGEX = rf"{BATCH_REGEX}|[^/]+(?=/{STACK_REGEX}/)"
 
 
 def check_name(kind: str, name: str) -> None:
@@ -52,6 +59,16 @@ def check_problem_name(where: str, name: str) -> None:
         raise ConfigError(
             f"{where} name {name!r} is not allowed: names batch-<digits> are the directories "
             "of jobs that simulate several problems together"
+        )
+
+
+def check_condition_name(where: str, name: str) -> None:
+    """Raise ConfigError unless ``name`` is a safe condition name, distinct from stacks."""
+    check_name(where, name)
+    if STACK_PATTERN.match(name):
+        raise ConfigError(
+            f"{where} name {name!r} is not allowed: names stack-<digits> are the directories "
+            "of jobs that simulate a tuning group's candidates together"
         )
 
 
@@ -121,10 +138,13 @@ def sweep_points(sweep: dict[str, list]) -> dict[str, list[str]]:
 
 @dataclass(frozen=True)
 class Chunk:
-    """One job: trials ``first .. first+count-1`` of one condition on one or more problems.
+    """One job: trials ``first .. first+count-1`` of one or more conditions on one or more
+    problems.
 
-    ``group`` names the job's directory: the problem's name when it simulates one, and
-    ``batch-NNN`` when it simulates several (an experiment's ``batch`` key).
+    ``group`` names the job's problem directory: the problem's name when it simulates one,
+    and ``batch-NNN`` when it simulates several (an experiment's ``batch`` key).
+    ``condition`` names its condition directory: the condition, or ``stack-NNN`` for a
+    tuning group's candidates simulated together (``tuning.stack``), listed in ``stacked``.
     """
 
     experiment: str
@@ -134,6 +154,12 @@ class Chunk:
     index: int
     first: int
     count: int
+    stacked: tuple[str, ...] = ()
+
+    @property
+    def conditions(self) -> tuple[str, ...]:
+        """Return the conditions this job simulates."""
+        return self.stacked or (self.condition,)
 
     @property
     def name(self) -> str:
@@ -142,8 +168,8 @@ class Chunk:
 
     @property
     def batched(self) -> bool:
-        """Return whether this job's directory is a batch of problems."""
-        return bool(BATCH_PATTERN.match(self.group))
+        """Return whether this job simulates several problems or conditions (lsq.batch)."""
+        return bool(BATCH_PATTERN.match(self.group)) or bool(self.stacked)
 
 
 @dataclass
@@ -186,7 +212,7 @@ class Experiment:
             raise ConfigError(f"experiment {self.name!r} has no conditions (nor tuning groups)")
         for kind, named in (("problem", self.problems), ("condition", self.conditions)):
             for name, overrides in named.items():
-                check = check_problem_name if kind == "problem" else check_name
+                check = check_problem_name if kind == "problem" else check_condition_name
                 check(f"{self.name}: {kind}", name)
                 for override in overrides:
                     check_not_reserved(f"experiment {self.name!r}, {kind} {name!r}", override)
@@ -326,16 +352,36 @@ class Experiment:
         starts = range(0, len(names), self.batch)
         return {f"batch-{g:03d}": tuple(names[s : s + self.batch]) for g, s in enumerate(starts)}
 
+    @property
+    def stacked(self) -> bool:
+        """Return whether each tuning group's candidates run in one job (``tuning.stack``)."""
+        return bool(self.spec.get("tuning", {}).get("stack", False))
+
+    def condition_groups(self) -> dict[str, tuple[str, ...]]:
+        """Return the conditions of each job's condition directory: one each, or with
+        ``tuning.stack`` a tuning group's candidates under ``stack-NNN`` (the other
+        conditions keep a job each)."""
+        if not self.stacked:
+            return {name: () for name in self.conditions}
+        grouped = {c for names in self.tuning_groups.values() for c in names}
+        groups = self.tuning_groups.values()
+        out = {f"stack-{g:03d}": tuple(names) for g, names in enumerate(groups)}
+        out.update({name: () for name in self.conditions if name not in grouped})
+        return out
+
     def chunks(self) -> list[Chunk]:
-        """Return every job: each problem group x condition x range of trials."""
+        """Return every job: each problem group x condition group x range of trials."""
         n_chunks = math.ceil(self.n_trials / self.chunk_size)
         out = []
         groups = self.problem_groups()
-        for (group, problems), condition in itertools.product(groups.items(), self.conditions):
+        conditions = self.condition_groups()
+        for (group, problems), (condition, stacked) in itertools.product(
+            groups.items(), conditions.items()
+        ):
             for k in range(n_chunks):
                 first = k * self.chunk_size
                 count = min(self.chunk_size, self.n_trials - first)
-                out.append(Chunk(self.name, problems, group, condition, k, first, count))
+                out.append(Chunk(self.name, problems, group, condition, k, first, count, stacked))
         return out
 
     def overrides(
@@ -541,12 +587,20 @@ class Plan:
         """Return every chunk of every experiment."""
         return [c for e in self.experiments.values() for c in e.chunks()]
 
+    @cached_property
+    def _chunk_index(self) -> dict[tuple[str, str, str, str], Chunk]:
+        return {(c.experiment, c.group, c.condition, c.name): c for c in self.chunks}
+
     def chunk(self, experiment: str, group: str, condition: str, name: str) -> Chunk:
-        """Return the chunk with these names (``group``: a problem, or ``batch-NNN``)."""
-        for chunk in self.experiments[experiment].chunks():
-            if (chunk.group, chunk.condition, chunk.name) == (group, condition, name):
-                return chunk
-        raise KeyError(f"no chunk {experiment}/{group}/{condition}/{name} in the plan")
+        """Return the chunk with these names (``group``: a problem, or ``batch-NNN``;
+        ``condition``: a condition, or ``stack-NNN``).  Snakemake asks for every job's
+        chunk at every update of its DAG, so this is a lookup, not a search."""
+        try:
+            return self._chunk_index[(experiment, group, condition, name)]
+        except KeyError:
+            raise KeyError(
+                f"no chunk {experiment}/{group}/{condition}/{name} in the plan"
+            ) from None
 
     def tuning_of(self, chunk: Chunk) -> str | None:
         """Return the tuning experiment whose selection a chunk's condition takes, or None."""
@@ -556,16 +610,18 @@ class Plan:
     def problem_overrides(
         self, chunk: Chunk, selection: dict[str, list[str]] | None = None
     ) -> list[list[str]]:
-        """Return the complete Hydra overrides (without output) of each problem of a job
-        (``selection``: the tuning's choice, for a tuned condition)."""
+        """Return the complete Hydra overrides (without output) of each (problem, condition)
+        of a job, problem by problem (``selection``: the tuning's choice, for a tuned
+        condition)."""
         experiment = self.experiments[chunk.experiment]
         return [
             [
-                *experiment.overrides(problem, chunk.condition, selection),
+                *experiment.overrides(problem, condition, selection),
                 f"trials.first={chunk.first}",
                 f"trials.count={chunk.count}",
             ]
             for problem in chunk.problems
+            for condition in chunk.conditions
         ]
 
     def trial_overrides(
@@ -573,7 +629,10 @@ class Plan:
     ) -> list[str]:
         """Return the complete Hydra overrides of a one-problem job (without output)."""
         if chunk.batched:
-            raise ValueError(f"{chunk.group} of {chunk.experiment} simulates several problems")
+            raise ValueError(
+                f"{chunk.group}/{chunk.condition} of {chunk.experiment} simulates several "
+                "problems or conditions"
+            )
         return self.problem_overrides(chunk, selection)[0]
 
     def trial_files(self, experiment: str, pattern: str) -> list[str]:

@@ -96,13 +96,13 @@ def save(cfg: DictConfig, table: pd.DataFrame) -> None:
 
 
 def describe(cfgs: list[DictConfig]) -> str:
-    """Return which experiment, problem(s), condition and seed ``cfgs`` simulate."""
+    """Return which experiment, problem(s), condition(s) and seed ``cfgs`` simulate."""
     first = cfgs[0]
-    problems = ", ".join(str(cfg.problem) for cfg in cfgs)
-    return (
-        f"experiment {first.experiment}, problem{'s' if len(cfgs) > 1 else ''} {problems}, "
-        f"condition {first.condition}, seed {first.seed}"
-    )
+    parts = [f"experiment {first.experiment}"]
+    for key in ("problem", "condition"):
+        names = list(dict.fromkeys(str(cfg[key]) for cfg in cfgs))
+        parts.append(f"{key}{'s' if len(names) > 1 else ''} {', '.join(names)}")
+    return ", ".join([*parts, f"seed {first.seed}"])
 
 
 def exit_code(error: Exception, where: str) -> int | None:

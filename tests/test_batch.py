@@ -143,3 +143,45 @@ def test_batch_app_refuses_a_bad_problem_and_writes_nothing(tmp_path, bad, messa
     assert result.returncode == 2
     assert message in result.stdout + result.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+SWING = ["task=giant_swing", "task.episodes=2", "task.episode_steps=60", "experiment=demo",
+         "problem=default", "seed=3", "trials.count=3"]  # fmt: skip
+CANDIDATES = {  # two that stack in one engine (numbers differ), one that does not (agent)
+    "q.eps0.05": ["agent=q_egreedy", "agent.epsilon=0.05", "agent.alpha=0.3"],
+    "q.eps0.2": ["agent=q_egreedy", "agent.epsilon=0.2"],
+    "soft.tau0.1": ["agent=q_softmax", "agent.tau=0.1"],
+}
+
+
+def test_a_stack_of_candidates_writes_what_each_writes_alone(tmp_path):
+    """tuning.stack's jobs: a tuning group's candidates in one lsq.batch, stacked in one
+    giant-swing engine where they can be, each equal cell by cell to its lsq.trial run."""
+    batch = tmp_path / "stack.parquet"
+    args = [
+        f"--problem={json.dumps([*SWING, *o, f'condition={c}'])}" for c, o in CANDIDATES.items()
+    ]
+    result = trial_command("lsq.batch", *args, "--output", str(batch))
+    assert result.returncode == 0, result.stderr
+    table = pd.read_parquet(batch)
+    configs = list(yaml.safe_load_all(batch.with_suffix(".yaml").read_text()))
+    assert [c["condition"] for c in configs] == list(CANDIDATES)
+    for condition, overrides in CANDIDATES.items():
+        alone = tmp_path / f"{condition}.parquet"
+        result = trial_command(
+            "lsq.trial", *SWING, *overrides, f"condition={condition}", f"output={alone}"
+        )
+        assert result.returncode == 0, result.stderr
+        mine = table[table["condition"] == condition].reset_index(drop=True)
+        assert len(mine) == 3 * 2
+        pd.testing.assert_frame_equal(mine, pd.read_parquet(alone), check_exact=True)
+
+
+def test_batch_app_refuses_a_pair_given_twice(tmp_path):
+    out = tmp_path / "stack.parquet"
+    twice = json.dumps([*SWING, *CANDIDATES["q.eps0.2"], "condition=q.eps0.2"])
+    result = trial_command("lsq.batch", f"--problem={twice}", f"--problem={twice}",
+                           "--output", str(out))  # fmt: skip
+    assert result.returncode == 2
+    assert "default/q.eps0.2" in result.stdout + result.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -191,3 +191,49 @@ def test_criterion_5_defaults_are_the_epsilon_greedy_agents():
 
     defaults = QEpsilonGreedyConfig()
     assert {k: getattr(defaults, k) for k in CRITERION_5_AGENT} == CRITERION_5_AGENT
+
+
+def test_stacked_tuning_runs_each_group_in_one_job(config):
+    """tuning.stack: one job per group (stack-NNN), every candidate in exactly one job."""
+    experiment = Plan(config, "paper", validate=False).experiments["swing_tuning"]
+    assert experiment.stacked
+    chunks = experiment.chunks()
+    assert [c.condition for c in chunks] == [f"stack-{g:03d}" for g in range(4)]
+    for chunk, names in zip(chunks, experiment.tuning_groups.values(), strict=True):
+        assert chunk.conditions == tuple(names) and chunk.batched
+    flat = tuning_config(config, stack=False)
+    plain = Plan(flat, "paper", validate=False).experiments["swing_tuning"].chunks()
+    assert sorted(c.condition for c in plain) == sorted(experiment.conditions)
+    assert not any(c.batched for c in plain)
+
+
+def test_a_stacked_job_has_each_candidates_overrides(config):
+    plan = Plan(config, "smoke", validate=False)
+    chunk = plan.chunk("swing_tuning", "default", "stack-000", "chunk-000")
+    overrides = plan.problem_overrides(chunk)
+    names = plan.experiments["swing_tuning"].tuning_groups["q_egreedy"]
+    conditions = [next(o for o in ov if o.startswith("condition=")) for ov in overrides]
+    assert conditions == [f"condition={name}" for name in names]
+    alone = tuning_config(config, stack=False)
+    single = Plan(alone, "smoke", validate=False)
+    for name, mine in zip(names, overrides, strict=True):
+        assert mine == single.trial_overrides(
+            single.chunk("swing_tuning", "default", name, "chunk-000")
+        )
+    with pytest.raises(ValueError, match="several problems or conditions"):
+        plan.trial_overrides(chunk)
+
+
+def test_a_condition_may_not_take_a_stack_directory_name(config):
+    bad = copy.deepcopy(config)
+    bad["experiments"]["swing"]["conditions"]["stack-001"] = ["agent=q_egreedy"]
+    with pytest.raises(ConfigError, match="'stack-001' is not allowed"):
+        Plan(bad, "smoke", validate=False)
+
+
+def test_stack_must_be_a_boolean(config, schema):
+    import jsonschema
+
+    with pytest.raises(jsonschema.ValidationError) as error:
+        jsonschema.validate(tuning_config(config, stack="groups"), schema)
+    assert list(error.value.absolute_path)[-1] == "stack"

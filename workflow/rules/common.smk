@@ -67,17 +67,21 @@ def chunk_selection(wildcards):
     return None if path is None else read_selection(path)
 
 
+def _calibration_selection_file(wildcards):
+    """The selection file criterion 5's agent takes (its calibration_agent is tuned), or None."""
+    tuning = PLAN.calibration_tuning(wildcards.experiment)
+    return None if tuning is None else checkpoints.tuning.get(experiment=tuning).output[0]
+
+
 def calibration_input(wildcards):
     """The calibration waits for the selection its criterion-5 agent takes, if tuned."""
-    tuning = PLAN.calibration_tuning(wildcards.experiment)
-    return {} if tuning is None else {"tuning": checkpoints.tuning.get(experiment=tuning).output[0]}
+    path = _calibration_selection_file(wildcards)
+    return {} if path is None else {"tuning": path}
 
 
 def calibration_agent(wildcards):
     """``--agent JSON`` for criterion 5 (the experiment's calibration_agent), or nothing."""
-    tuning = PLAN.calibration_tuning(wildcards.experiment)
-    selection = None
-    if tuning is not None:
-        selection = read_selection(checkpoints.tuning.get(experiment=tuning).output[0])
+    path = _calibration_selection_file(wildcards)
+    selection = None if path is None else read_selection(path)
     fields = PLAN.calibration_agent(wildcards.experiment, selection)
     return [] if fields is None else ["--agent", json.dumps(fields)]

@@ -1,8 +1,10 @@
 # One job per chunk of trials: `python -m lsq.trial` with the chunk's Hydra overrides, or,
-# for an experiment with `batch`, `python -m lsq.batch` for several problems at once.
+# for an experiment with `batch`, `python -m lsq.batch` for several problems at once (and
+# for one with `tuning.stack`, for a tuning group's candidates at once).
 
 
-# A batch-NNN directory (never a problem's name: lsq.plan refuses those) is a batch job.
+# A batch-NNN problem directory or a stack-NNN condition directory (never a problem's or a
+# condition's name: lsq.plan refuses those) is a batch job.
 ruleorder: trial_batch > trial
 
 
@@ -41,7 +43,7 @@ rule trial_batch:
     benchmark:
         f"results/benchmarks/trials/{CHUNK}.tsv"
     wildcard_constraints:
-        problem=BATCH_REGEX,
+        problem=BATCH_JOB_REGEX,
     priority: chain_priority
     conda:
         "../envs/lsq.yaml"

@@ -54,6 +54,11 @@ $defs:
               minProperties: 1
               additionalProperties: {type: array, minItems: 1}
             candidates: {$ref: "#/$defs/named_overrides"}
+      stack:
+        type: boolean
+        description: >-
+          run each group's candidates in one job (directory stack-NNN): the engine steps
+          those that differ only in numbers together (lsq.td.learn.run_chunks)
   size:
     type: object
     required: [trials]
