@@ -106,6 +106,8 @@ TODAY = GiantSwingTaskConfig(
     bar_angle_bins=12,
     timestep=0.005,
     integrator="implicitfast",
+    state_angle="hands",
+    include_posture=True,
 )
 COLUMNS = [
     "candidate", "changes", "distance", "stage", "random_no_rotation", "amplitude_median_deg",
@@ -433,6 +435,9 @@ def main(argv=None) -> None:
     parser.add_argument("--screen-episodes", type=int, default=60)
     parser.add_argument("--screen-trials", type=int, default=16)
     parser.add_argument(
+        "--learn-trials", type=int, default=20, help="criterion 5's trials (fourth pass: 50)"
+    )
+    parser.add_argument(
         "--plot", help="only draw the CSV's feasible-region figure to this PNG, print its table"
     )
     parser.add_argument("--first-pass", help="with --plot: an earlier search's CSV, in grey")
@@ -453,6 +458,7 @@ def main(argv=None) -> None:
         log=lambda line: print(line, flush=True),
         screen_episodes=args.screen_episodes,
         screen_trials=args.screen_trials,
+        learn_trials=args.learn_trials,
     )
     best = pick(rows)
     print("picked:", best)
