@@ -128,3 +128,13 @@ def test_today_is_the_hard_variant_whatever_the_defaults():
     for key in [k for k in KNOBS if not k.startswith("agent.")]:
         assert getattr(search.TODAY, key) == hard[key], key
     assert (search.TODAY.timestep, search.TODAY.integrator) == (0.005, "implicitfast")
+
+
+def test_today_is_the_hard_domain_in_every_knob():
+    """The search's distances are from the domain before the search (giant_swing_hard), in
+    every knob and choice: not from GiantSwingTaskConfig's defaults, which the passes move
+    (the third moved state_angle and include_posture, which TODAY had not pinned)."""
+    from tests.test_swing_config import HARD
+
+    for key in [*search.CHOICES, *(k for k in search.KNOBS if not k.startswith("agent."))]:
+        assert getattr(search.TODAY, key) == HARD[key], key
