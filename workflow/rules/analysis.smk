@@ -56,6 +56,8 @@ rule calibration:
         "results/logs/calibration/{experiment}.log",
     benchmark:
         "results/benchmarks/calibration/{experiment}.tsv"
+    # minutes of criterion 5, and the report waits for it: not the DAG's last job
+    priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     params:
@@ -141,6 +143,9 @@ checkpoint tuning:
         "results/tuning/{experiment}.yaml",
     log:
         "results/logs/tuning/{experiment}.log",
+    # the selection gates every tuned condition: without a priority of its own it waited
+    # behind every ready priority-1 trial job (13 of minutes each at paper scale)
+    priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     params:
