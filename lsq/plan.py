@@ -52,23 +52,22 @@ def check_name(kind: str, name: str) -> None:
         )
 
 
-def check_problem_name(where: str, name: str) -> None:
-    """Raise ConfigError unless ``name`` is a safe problem name, distinct from batch names."""
-    check_name(where, name)
-    if BATCH_PATTERN.match(name):
-        raise ConfigError(
-            f"{where} name {name!r} is not allowed: names batch-<digits> are the directories "
-            "of jobs that simulate several problems together"
-        )
+# Names the plan keeps for its job directories: kind -> (pattern, what such a job holds).
+JOB_DIRECTORIES = {
+    "problem": (BATCH_PATTERN, "batch-<digits>", "several problems"),
+    "condition": (STACK_PATTERN, "stack-<digits>", "a tuning group's candidates"),
+}
 
 
-def check_condition_name(where: str, name: str) -> None:
-    """Raise ConfigError unless ``name`` is a safe condition name, distinct from stacks."""
+def check_job_name(kind: str, where: str, name: str) -> None:
+    """Raise ConfigError unless ``name`` is a safe ``kind`` (problem or condition) name,
+    distinct from the directories of jobs that simulate several together."""
     check_name(where, name)
-    if STACK_PATTERN.match(name):
+    pattern, form, holds = JOB_DIRECTORIES[kind]
+    if pattern.match(name):
         raise ConfigError(
-            f"{where} name {name!r} is not allowed: names stack-<digits> are the directories "
-            "of jobs that simulate a tuning group's candidates together"
+            f"{where} name {name!r} is not allowed: names {form} are the directories "
+            f"of jobs that simulate {holds} together"
         )
 
 
@@ -212,8 +211,7 @@ class Experiment:
             raise ConfigError(f"experiment {self.name!r} has no conditions (nor tuning groups)")
         for kind, named in (("problem", self.problems), ("condition", self.conditions)):
             for name, overrides in named.items():
-                check = check_problem_name if kind == "problem" else check_condition_name
-                check(f"{self.name}: {kind}", name)
+                check_job_name(kind, f"{self.name}: {kind}", name)
                 for override in overrides:
                     check_not_reserved(f"experiment {self.name!r}, {kind} {name!r}", override)
         for override in [*self.spec.get("trial", []), *self.size.get("trial", [])]:

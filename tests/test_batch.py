@@ -107,25 +107,30 @@ COMMON = ["task=bandit", "task.horizon=200", "task.checkpoints=10", "agent=thomp
           "experiment=demo", "condition=thompson", "seed=3", "trials.count=5"]  # fmt: skip
 
 
-def test_batch_app_writes_what_the_trial_app_writes_for_each_problem(tmp_path):
+def assert_batch_equals_each_alone(tmp_path, common: list[str], key: str, items: dict) -> None:
+    """Run ``items`` ({name: overrides}, each with ``key=name``) in one lsq.batch and each
+    alone in lsq.trial: the batch's rows and config of each equal its lone run's."""
     batch = tmp_path / "batch.parquet"
-    args = [f"--problem={json.dumps([*COMMON, *o, f'problem={p}'])}" for p, o in PROBLEMS.items()]
+    args = [f"--problem={json.dumps([*common, *o, f'{key}={n}'])}" for n, o in items.items()]
     result = trial_command("lsq.batch", *args, "--output", str(batch))
     assert result.returncode == 0, result.stderr
     table = pd.read_parquet(batch)
     configs = list(yaml.safe_load_all(batch.with_suffix(".yaml").read_text()))
-    assert [c["problem"] for c in configs] == list(PROBLEMS)
-    for problem, overrides in PROBLEMS.items():
-        alone = tmp_path / f"{problem}.parquet"
-        result = trial_command(
-            "lsq.trial", *COMMON, *overrides, f"problem={problem}", f"output={alone}"
-        )
+    assert [c[key] for c in configs] == list(items)
+    for name, overrides in items.items():
+        alone = tmp_path / f"{name}.parquet"
+        result = trial_command("lsq.trial", *common, *overrides, f"{key}={name}", f"output={alone}")
         assert result.returncode == 0, result.stderr
-        mine = table[table["problem"] == problem].reset_index(drop=True)
+        mine = table[table[key] == name].reset_index(drop=True)
+        assert len(mine) > 0
         pd.testing.assert_frame_equal(mine, pd.read_parquet(alone), check_exact=True)
         single = yaml.safe_load(alone.with_suffix(".yaml").read_text())
-        documented = next(c for c in configs if c["problem"] == problem)
+        documented = next(c for c in configs if c[key] == name)
         assert {**documented, "output": None} == {**single, "output": None}
+
+
+def test_batch_app_writes_what_the_trial_app_writes_for_each_problem(tmp_path):
+    assert_batch_equals_each_alone(tmp_path, COMMON, "problem", PROBLEMS)
 
 
 @pytest.mark.parametrize(
@@ -157,24 +162,7 @@ CANDIDATES = {  # two that stack in one engine (numbers differ), one that does n
 def test_a_stack_of_candidates_writes_what_each_writes_alone(tmp_path):
     """tuning.stack's jobs: a tuning group's candidates in one lsq.batch, stacked in one
     giant-swing engine where they can be, each equal cell by cell to its lsq.trial run."""
-    batch = tmp_path / "stack.parquet"
-    args = [
-        f"--problem={json.dumps([*SWING, *o, f'condition={c}'])}" for c, o in CANDIDATES.items()
-    ]
-    result = trial_command("lsq.batch", *args, "--output", str(batch))
-    assert result.returncode == 0, result.stderr
-    table = pd.read_parquet(batch)
-    configs = list(yaml.safe_load_all(batch.with_suffix(".yaml").read_text()))
-    assert [c["condition"] for c in configs] == list(CANDIDATES)
-    for condition, overrides in CANDIDATES.items():
-        alone = tmp_path / f"{condition}.parquet"
-        result = trial_command(
-            "lsq.trial", *SWING, *overrides, f"condition={condition}", f"output={alone}"
-        )
-        assert result.returncode == 0, result.stderr
-        mine = table[table["condition"] == condition].reset_index(drop=True)
-        assert len(mine) == 3 * 2
-        pd.testing.assert_frame_equal(mine, pd.read_parquet(alone), check_exact=True)
+    assert_batch_equals_each_alone(tmp_path, SWING, "condition", CANDIDATES)
 
 
 def test_batch_app_refuses_a_pair_given_twice(tmp_path):
