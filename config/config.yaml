@@ -119,7 +119,7 @@ experiments:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       # quick scale, everything included, is budgeted at 5 min on 2 cores (issue 11): a look
       # at the whole pipeline, not a result (docs/performance.md)
-      quick: {trials: 8, chunk: 8, trial: [task.episodes=30]}
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=20]}
       # 50 trials, not the paper's 100: the paper-scale DAG's 40-minute budget (issue 11;
       # docs/performance.md); one chunk of 50 per condition shares the engine's overhead
       paper: {trials: 50, chunk: 50}
@@ -301,6 +301,8 @@ experiments:
     problems:
       hanging: [task.initial_state=hanging]  # the paper's protocol
       suite_start: [task.initial_state=random]  # the suite's: uniform angles, at rest
+    # both problems in one job per condition: 8 jobs, not 16 of a few seconds' start-up each
+    batch: all
     conditions:
       # the untuned defaults, and each agent's configuration selected by swing_tuning on
       # the giant swing (issue 14: "the tuned configurations of the LS-Q issue"): a test of
