@@ -119,7 +119,7 @@ experiments:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       # quick scale, everything included, is budgeted at 5 min on 2 cores (issue 11): a look
       # at the whole pipeline, not a result (docs/performance.md)
-      quick: {trials: 8, chunk: 8, trial: [task.episodes=20]}
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=15]}
       # 50 trials, not the paper's 100: the paper-scale DAG's 40-minute budget (issue 11;
       # docs/performance.md); one chunk of 50 per condition shares the engine's overhead
       paper: {trials: 50, chunk: 50}
@@ -166,7 +166,7 @@ experiments:
           grid: {agent.normalize: [global, per_state], agent.alpha: [0.05, 0.1, 0.3]}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 3, chunk: 3, trial: [task.episodes=15]}
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=10]}
       # 30 episodes at paper scale (40 at 10 trials x 24 candidates: 480 s of a 48-min DAG)
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
@@ -226,7 +226,7 @@ experiments:
       quick:
         trials: 3
         chunk: 3
-        trial: [task.episodes=10]
+        trial: [task.episodes=6]
         problems: [default, no_velocity_sign]
       # 10 trials x 20 episodes (+1 greedy) on the issue's six domains (hands_state runs at
       # no scale: add it here): 54 specifications x 10 paired trials, about 770 s of job
@@ -323,7 +323,7 @@ experiments:
       ucb_q_tuned: {tuned: swing_tuning, group: ucb_q}
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 8, chunk: 8, trial: [task.episodes=10]}
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=6]}
       # 100 trials x 30 episodes (+2 greedy) per problem, one job per (problem, condition):
       # about 4 CPU minutes at the measured 9 us per trial-step (docs/acrobot.md, "Cost")
       # 50 trials (100 took 480 s of job time in a 48-minute DAG; docs/performance.md)
