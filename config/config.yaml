@@ -67,7 +67,7 @@ experiments:
         chunk: 20
         trial: [task.horizon=200, task.checkpoints=4]
         problems: [probs0.25-0.15, probs0.55-0.45, probs0.95-0.05, probs0.85-0.75]
-      quick: {trials: 100, chunk: 100}
+      quick: {trials: 50, chunk: 50}
       paper: {trials: 300, chunk: 300}
 
   bandit_random:
@@ -277,6 +277,9 @@ experiments:
     seed: 20130203
     target: ls_q
     trial: [task=giant_swing, task.episodes=40]  # as swing_sensitivity
+    # the three bin counts (three tasks: no stacking) in one process per condition: one
+    # start-up, not three
+    batch: all
     sweep:
       task.bar_angle_bins: [6, 12, 24]
     conditions:
