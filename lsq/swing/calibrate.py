@@ -302,6 +302,7 @@ def learnability(
         "giant_swing_at_end_ci": wilson(int(at_end.sum()), trials),
         "giant_swing_at_end_per_trial": at_end.astype(float).tolist(),
         "median_first_giant_swing_episode": float(np.median(first)),
+        "first_giant_swing_episode_per_trial": first.astype(float).tolist(),
         "giant_swing_episodes_at_end": float(last["giant_swing"].mean()),
         "rotating_episodes_at_end": float((last["rotations"] > 0).mean()),
         "final_reward": float(last["reward"].mean()),

@@ -25,6 +25,14 @@ never an experiment's):
 3. the full criteria: 1 (``stability_seeds`` x 10,000 random control steps), 2 (200
    episodes), 3 (reference controller) and 5 (20 trials x 100 episodes).
 
+With a ``tuning`` entry in the spec (the fifth pass) criterion 5's agent is not fixed:
+each candidate domain first replicates the DAG's equal tuning of epsilon-greedy Q-learning
+on it (``tune``: every combination of ``tuning.grid`` for ``trials`` x ``episodes`` on the
+search's own tuning seed, the best mean of ``metric``, lsq.tuning's rule), and the
+screen and criterion 5 run that pick; ``criterion_5_seeds`` lists the seeds whose
+``learn_trials`` each criterion 5 pools, and ``pick.min_wilson_low`` asks the pooled
+Wilson 95% lower bound of ``giant_swing_at_end`` to reach it as well.
+
 Every candidate gets a row in the CSV (appended as it finishes, so an interrupted search
 keeps what it measured).  The default is picked by ``pick``: among the candidates that
 pass all criteria, the one closest to today's parameters (``distance``: the sum over knobs
@@ -53,6 +61,9 @@ from lsq.td.config import QEpsilonGreedyConfig
 from lsq.validation import ConfigError
 
 SEARCH_SEED = 20121211  # the search's seeds; criterion 5 in calibrate uses TUNING_SEED
+SEARCH_TUNING_SEED = 20121212  # the fifth pass's replica of the equal tuning (``tune``)
+SPEC_KEYS = ("base", "candidates", "tuning", "criterion_5_seeds", "pick")
+TUNING_KEYS = ("grid", "trials", "episodes", "metric", "seed")
 # knob: (low, high) over which a small humanoid with hobby servos is plausible
 KNOBS = {
     "servo_torque_limit": (0.2, 1.5),  # N m, hobby servos of compact humanoids
@@ -116,6 +127,9 @@ COLUMNS = [
     "screen_rotating", "stable", "max_energy_over_upright", "no_rotation_200",
     "controller_first_rotation_s", "giant_swing_at_end", "median_first_giant_swing_episode",
     "final_reward", "passed", "failed", "wall_s",
+    # the fifth pass: the tuned agent, the tuning's means, criterion 5 per seed and pooled
+    "tuned_agent", "tuning_means", "giant_swing_at_end_by_seed", "giant_swing_at_end_ci_low",
+    "learn_trials",
 ]  # fmt: skip
 
 
@@ -139,9 +153,19 @@ def _names() -> list[str]:
 
 def candidates(spec: dict) -> list[dict]:
     """Return the spec's candidates as dicts of knob values (validated, grids expanded)."""
-    unknown = sorted(set(spec) - {"base", "candidates"})
+    unknown = sorted(set(spec) - set(SPEC_KEYS))
     if unknown:
-        raise ConfigError(f"search spec: unknown key(s) {unknown}")
+        raise ConfigError(f"search spec: unknown key(s) {unknown} (keys: {list(SPEC_KEYS)})")
+    tuning = tuning_spec(spec)
+    seeds = spec.get("criterion_5_seeds", [SEARCH_SEED])
+    if not isinstance(seeds, list) or not seeds or not all(type(x) is int for x in seeds):
+        raise ConfigError(f"search spec: criterion_5_seeds={seeds!r} is not a list of seeds")
+    rule = spec.get("pick", {})
+    if not isinstance(rule, dict) or set(rule) - {"min_wilson_low"}:
+        raise ConfigError(f"search spec: pick={rule!r} takes only min_wilson_low")
+    low = rule.get("min_wilson_low", 0.0)
+    if not isinstance(low, (int, float)) or not 0.0 <= low <= 1.0:
+        raise ConfigError(f"search spec: pick.min_wilson_low={low!r} is not in [0, 1]")
     items = spec.get("candidates")
     if not items:
         raise ConfigError("search spec: candidates is empty")
@@ -167,7 +191,116 @@ def candidates(spec: dict) -> list[dict]:
             if key not in KNOBS and key not in CHOICES:
                 raise ConfigError(f"search: unknown parameter {key!r} (knobs: {_names()})")
             _check_value(key, value)
+            if tuning and key in tuning["grid"]:
+                raise ConfigError(f"search: {key} is both a candidate's and the tuning's")
     return out
+
+
+def tuning_spec(spec: dict) -> dict | None:
+    """Return the spec's ``tuning`` with its defaults (module docstring), or None; refuse
+    an unknown key, a grid over anything but the agent's knobs, an empty range, a size
+    below one or a metric that is not a summary of the giant swing (lsq.stats), naming it."""
+    from lsq.stats import ANALYSES
+
+    tuning = spec.get("tuning")
+    if tuning is None:
+        return None
+    if not isinstance(tuning, dict):
+        raise ConfigError(f"search spec: tuning={tuning!r} is not a mapping")
+    unknown = sorted(set(tuning) - set(TUNING_KEYS))
+    if unknown:
+        raise ConfigError(f"search spec: tuning has unknown key(s) {unknown}")
+    grid = tuning.get("grid")
+    if not isinstance(grid, dict) or not grid:
+        raise ConfigError("search spec: tuning.grid is empty")
+    for key, values in grid.items():
+        if not key.startswith("agent.") or key not in KNOBS:
+            agents = [k for k in KNOBS if k.startswith("agent.")]
+            raise ConfigError(f"search spec: tuning.grid key {key!r} is not one of {agents}")
+        if not isinstance(values, list) or not values:
+            raise ConfigError(f"search spec: tuning.grid {key} has an empty range")
+        for value in values:
+            _check_value(key, value)
+    out = {"trials": 10, "episodes": 30, "metric": "learning_reward", "seed": SEARCH_TUNING_SEED}
+    out.update(tuning)
+    for key in ("trials", "episodes"):
+        if type(out[key]) is not int or out[key] < (1 if key == "trials" else 2):
+            raise ConfigError(f"search spec: tuning.{key}={out[key]!r} is too small or not an int")
+    names = [summary.name for summary in ANALYSES["swing"].summaries]
+    if out["metric"] not in names:
+        raise ConfigError(f"search spec: tuning.metric={out['metric']!r} is not one of {names}")
+    if type(out["seed"]) is not int:
+        raise ConfigError(f"search spec: tuning.seed={out['seed']!r} is not an int")
+    return out
+
+
+def tune(
+    cfg: GiantSwingTaskConfig, tuning: dict, *, agent: dict | None = None, threads: int = 1
+) -> dict:
+    """Replicate the DAG's equal tuning of epsilon-greedy Q-learning on domain ``cfg``.
+
+    Every combination of ``tuning["grid"]`` (on top of ``agent``, {name: value}) learns for
+    ``trials`` x ``episodes`` (the first random, 1000 steps, from hanging still: the
+    swing_tuning experiment's protocol), every combination on the same trial seeds of
+    ``tuning["seed"]`` (as the DAG's conditions share theirs), stacked in one engine; the
+    pick is lsq.tuning's rule: the best mean over trials of the summary ``metric``, in its
+    direction, the first of ties.  Returns the pick's agent parameters, every
+    combination's mean and the wall time.
+    """
+    from lsq import seeding
+    from lsq.stats import ANALYSES
+    from lsq.td.learn import run_chunks
+    from lsq.tuning import lower_is_better
+
+    start = time.perf_counter()
+    task = replace(cfg, episodes=tuning["episodes"], episode_steps=1000, random_episodes=1,
+                   greedy_evaluations=0)  # fmt: skip
+    keys = list(tuning["grid"])
+    combos = [
+        {**(agent or {}), **{k[len("agent.") :]: v for k, v in zip(keys, values, strict=True)}}
+        for values in itertools.product(*tuning["grid"].values())
+    ]
+    seeds = seeding.trial_seeds(tuning["seed"], 0, tuning["trials"])
+    ids = list(range(tuning["trials"]))
+    items = [(task, QEpsilonGreedyConfig(**combo), seeds, ids) for combo in combos]
+    tables = run_chunks(items, threads=threads)
+    summary = next(s for s in ANALYSES["swing"].summaries if s.name == tuning["metric"])
+    means = np.array([float(summary.compute(table).mean()) for table in tables])
+    best = int(np.argmin(means) if lower_is_better("swing", tuning["metric"]) else np.argmax(means))
+    return {
+        "selected": combos[best],
+        "means": [
+            {**combo, tuning["metric"]: round(float(m), 2)}
+            for combo, m in zip(combos, means, strict=True)
+        ],  # fmt: skip
+        "wall_s": round(time.perf_counter() - start, 1),
+    }
+
+
+def pooled_learnability(results: list[dict]) -> dict:
+    """Return criterion 5 over several seeds' ``calibrate.learnability`` results (their
+    trials pooled): the fraction, its Wilson CI, the median first episode, passed."""
+    from lsq.swing.timestep import wilson
+
+    at_end = [x for r in results for x in r["giant_swing_at_end_per_trial"]]
+    first = [x for r in results for x in r["first_giant_swing_episode_per_trial"]]
+    trials = len(at_end)
+    pooled = {
+        "trials": trials,
+        "episodes": results[0]["episodes"],
+        "seed": [r["seed"] for r in results],
+        "agent": results[0]["agent"],
+        "giant_swing_at_end": float(np.mean(at_end)),
+        "giant_swing_at_end_ci": wilson(int(round(sum(at_end))), trials),
+        "median_first_giant_swing_episode": float(np.median(first)),
+        "final_reward": float(np.mean([r["final_reward"] for r in results])),
+    }
+    pooled["passed"] = bool(
+        pooled["giant_swing_at_end"] >= calibrate.LEARNED_AT_END
+        and pooled["median_first_giant_swing_episode"] >= calibrate.MIN_FIRST_GIANT_SWING
+        and trials >= calibrate.MIN_LEARNING_TRIALS
+    )
+    return pooled
 
 
 def distance(
@@ -206,8 +339,12 @@ def evaluate(
     stability_seeds: int = 20,
     learn_trials: int = 20,
     seed: int = SEARCH_SEED,
+    tuning: dict | None = None,
+    criterion_5_seeds: list[int] | None = None,
 ) -> dict:
-    """Return one candidate's row (stages in the module docstring)."""
+    """Return one candidate's row (stages in the module docstring); ``agent``: criterion
+    5's epsilon-greedy config, or with ``tuning`` (``tuning_spec``) the parameters, {name:
+    value}, the tuning starts from."""
     start = time.perf_counter()
     row: dict = {"stage": 1, "passed": False, "failed": ""}
     try:
@@ -233,6 +370,11 @@ def evaluate(
         row["amplitude_ks_p"] = round(float(ks), 4)
         row["step_converged"] = bool(ci[0] <= ci_h[1] and ci_h[0] <= ci[1] and ks > 0.01)
         row["stage"] = 2
+        if tuning is not None:
+            tuned = tune(cfg, tuning, agent=agent)
+            row["tuned_agent"] = json.dumps(tuned["selected"], sort_keys=True)
+            row["tuning_means"] = json.dumps(tuned["means"])
+            agent = QEpsilonGreedyConfig(**tuned["selected"])
         screen = calibrate.learnability(
             cfg,
             agent=agent, trials=screen_trials, episodes=screen_episodes, seed=seed, threads=1,
@@ -249,7 +391,11 @@ def evaluate(
             cfg, trials=100, episodes=2, seed=seed, threads=1
         )
         controller = calibrate.controller_check(cfg)
-        learn = calibrate.learnability(cfg, agent=agent, trials=learn_trials, seed=seed, threads=1)
+        per_seed = [
+            calibrate.learnability(cfg, agent=agent, trials=learn_trials, seed=s, threads=1)
+            for s in (criterion_5_seeds or [seed])
+        ]
+        learn = pooled_learnability(per_seed)
         verdicts = calibrate.criteria(stability, random, controller, learn)
         row.update(
             stable=stability["diverged"] is None,
@@ -259,6 +405,9 @@ def evaluate(
             giant_swing_at_end=learn["giant_swing_at_end"],
             median_first_giant_swing_episode=learn["median_first_giant_swing_episode"],
             final_reward=round(learn["final_reward"], 1),
+            giant_swing_at_end_by_seed=json.dumps([r["giant_swing_at_end"] for r in per_seed]),
+            giant_swing_at_end_ci_low=round(learn["giant_swing_at_end_ci"][0], 4),
+            learn_trials=learn["trials"],
         )
         failed = [name for name, v in verdicts.items() if not v["passed"]]
         if not row["step_converged"]:
@@ -272,15 +421,21 @@ def evaluate(
     return row
 
 
-def pick(rows: list[dict]) -> dict | None:
-    """Return the default: the passing candidate closest to today's; if none passes, among
+def pick(rows: list[dict], min_wilson_low: float = 0.0) -> dict | None:
+    """Return the default: the passing candidate closest to today's (with
+    ``min_wilson_low``, one whose criterion-5 Wilson lower bound reaches it); if none, among
     those that reached the furthest stage (converged at their step, where any is), the one
     the learning screen rates best (giant-swing share, then rotating share), then the
     closest.  (The no-pass rule was fixed after the first candidates had failed the
     learning screen; docs/giant_swing.md.)"""
     if not rows:
         return None
-    passing = [r for r in rows if str(r["passed"]) == "True"]
+
+    def low(row) -> float:
+        value = row.get("giant_swing_at_end_ci_low")
+        return float(value) if value not in (None, "") else 1.0  # earlier passes: no bound
+
+    passing = [r for r in rows if str(r["passed"]) == "True" and low(r) >= min_wilson_low]
     if passing:
         return min(passing, key=lambda r: float(r["distance"]))
     furthest = max(int(r["stage"]) for r in rows)
@@ -300,13 +455,19 @@ def pick(rows: list[dict]) -> dict | None:
     )
 
 
-def run(spec: dict, out: Path, *, log=print, **sizes) -> list[dict]:
-    """Evaluate every candidate of ``spec`` not already in ``out``; append rows; return all."""
+def run(
+    spec: dict, out: Path, *, log=print, shard: tuple[int, int] = (0, 1), **sizes
+) -> list[dict]:
+    """Evaluate every candidate of ``spec`` not already in ``out`` (with ``shard`` (k, n),
+    only the candidates whose index is k modulo n, numbered by their index in the spec);
+    append rows; return all."""
     base = dict(spec.get("base", {}))
     unknown = sorted(set(base) - set(asdict(TODAY)))
     if unknown:
         raise ConfigError(f"search spec: base has unknown parameter(s) {unknown}")
     items = candidates(spec)
+    tuning = tuning_spec(spec)
+    seeds = spec.get("criterion_5_seeds")
     done = {}
     if out.exists():
         with out.open() as f:
@@ -318,14 +479,17 @@ def run(spec: dict, out: Path, *, log=print, **sizes) -> list[dict]:
     rows = list(done.values())
     for i, changes in enumerate(items):
         key = json.dumps(changes, sort_keys=True)
-        if key in done:
+        if key in done or i % shard[1] != shard[0]:
             continue
         task = {k: v for k, v in changes.items() if not k.startswith("agent.")}
         agent = {k[len("agent.") :]: v for k, v in changes.items() if k.startswith("agent.")}
         cfg = replace(TODAY, **{**base, **task})
-        row = {"candidate": len(rows), "changes": key, "distance": distance(cfg, agent=agent)}
-        agent_cfg = QEpsilonGreedyConfig(**agent) if agent else None
-        row.update(evaluate(cfg, agent=agent_cfg, **sizes))
+        row = {"candidate": i, "changes": key, "distance": distance(cfg, agent=agent)}
+        if tuning is None:
+            agent_cfg = QEpsilonGreedyConfig(**agent) if agent else None
+            row.update(evaluate(cfg, agent=agent_cfg, criterion_5_seeds=seeds, **sizes))
+        else:
+            row.update(evaluate(cfg, agent=agent, tuning=tuning, criterion_5_seeds=seeds, **sizes))
         rows.append(row)
         with out.open("a", newline="") as f:
             csv.DictWriter(f, COLUMNS, restval="").writerow(row)
@@ -441,6 +605,9 @@ def main(argv=None) -> None:
         "--plot", help="only draw the CSV's feasible-region figure to this PNG, print its table"
     )
     parser.add_argument("--first-pass", help="with --plot: an earlier search's CSV, in grey")
+    parser.add_argument(
+        "--shard", default="0/1", help="K/N: only the candidates whose index is K modulo N"
+    )
     args = parser.parse_args(argv)
     if args.plot:
         base = json.loads(Path(args.spec).read_text()).get("base", {})
@@ -450,8 +617,13 @@ def main(argv=None) -> None:
     spec = json.loads(Path(args.spec).read_text())
     try:
         candidates(spec)
+        k, n = (int(x) for x in args.shard.split("/"))
+        if not 0 <= k < n:
+            raise ValueError
     except ConfigError as error:
         parser.error(str(error))
+    except ValueError:
+        parser.error(f"--shard {args.shard!r} is not K/N with 0 <= K < N")
     rows = run(
         spec,
         Path(args.out),
@@ -459,8 +631,9 @@ def main(argv=None) -> None:
         screen_episodes=args.screen_episodes,
         screen_trials=args.screen_trials,
         learn_trials=args.learn_trials,
+        shard=(k, n),
     )
-    best = pick(rows)
+    best = pick(rows, spec.get("pick", {}).get("min_wilson_low", 0.0))
     print("picked:", best)
 
 
