@@ -138,3 +138,124 @@ def test_today_is_the_hard_domain_in_every_knob():
 
     for key in [*search.CHOICES, *(k for k in search.KNOBS if not k.startswith("agent."))]:
         assert getattr(search.TODAY, key) == HARD[key], key
+
+
+# The fifth pass: each candidate domain's own replica of the equal tuning picks criterion 5's
+# agent, and criterion 5 pools its trials over several seeds.
+FIFTH = {"grid": {"agent.epsilon": [0.05, 0.2]}, "trials": 2, "episodes": 3}
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ({"tuning": {"grid": {}}}, "tuning.grid is empty"),
+        ({"tuning": {"grid": {"servo_kp": [1.0]}}}, "tuning.grid key 'servo_kp' is not one of"),
+        ({"tuning": {"grid": {"agent.alpha": []}}}, "tuning.grid agent.alpha has an empty"),
+        ({"tuning": {"grid": {"agent.alpha": [2.0]}}}, "agent.alpha=2.0 is out of range"),
+        ({"tuning": {**FIFTH, "budget": 3}}, r"tuning has unknown key\(s\) \['budget'\]"),
+        ({"tuning": {**FIFTH, "trials": 0}}, "tuning.trials=0 is too small"),
+        ({"tuning": {**FIFTH, "episodes": 1}}, "tuning.episodes=1 is too small"),
+        ({"tuning": {**FIFTH, "metric": "reward"}}, "tuning.metric='reward' is not one of"),
+        ({"tuning": {**FIFTH, "seed": "x"}}, "tuning.seed='x' is not an int"),
+        ({"criterion_5_seeds": []}, "criterion_5_seeds=\\[\\] is not a list of seeds"),
+        ({"criterion_5_seeds": [1.5]}, "criterion_5_seeds=\\[1.5\\] is not a list"),
+        ({"pick": {"min_wilson_low": 1.5}}, r"pick.min_wilson_low=1.5 is not in \[0, 1\]"),
+        ({"pick": {"wilson": 0.5}}, "pick=.* takes only min_wilson_low"),
+    ],
+)
+def test_a_bad_fifth_pass_spec_is_refused_naming_the_key(extra, message):
+    with pytest.raises(ConfigError, match=message):
+        search.candidates({"candidates": [{"servo_torque_limit": 0.8}], **extra})
+
+
+def test_a_candidate_may_not_set_what_the_tuning_tunes():
+    spec = {"candidates": [{"agent.epsilon": 0.1}], "tuning": FIFTH}
+    with pytest.raises(ConfigError, match="agent.epsilon is both a candidate's and the tuning's"):
+        search.candidates(spec)
+    tuning = search.tuning_spec({"tuning": FIFTH})
+    assert (tuning["metric"], tuning["seed"]) == ("learning_reward", search.SEARCH_TUNING_SEED)
+
+
+def test_tune_is_the_dags_rule_on_lone_runs_of_every_combination():
+    """Each combination's mean is its own lone run's learning reward on the tuning seed's
+    trials (the same seeds for every combination), and the pick is the best of them."""
+    from lsq import seeding
+    from lsq.stats import learning_mean
+    from lsq.td.config import QEpsilonGreedyConfig
+    from lsq.td.learn import run_chunk
+
+    cfg = replace(search.TODAY, episode_steps=200)
+    tuning = search.tuning_spec({"tuning": FIFTH})
+    out = search.tune(cfg, tuning, agent={"gamma": 0.95})
+    task = replace(cfg, episodes=3, episode_steps=1000, random_episodes=1, greedy_evaluations=0)
+    seeds = seeding.trial_seeds(tuning["seed"], 0, 2)
+    alone = []
+    for epsilon in (0.05, 0.2):
+        table = run_chunk(task, QEpsilonGreedyConfig(epsilon=epsilon, gamma=0.95), seeds, [0, 1])
+        alone.append(round(float(learning_mean("reward")(table).mean()), 2))
+    assert [m["learning_reward"] for m in out["means"]] == alone
+    assert alone[0] != alone[1]
+    assert out["selected"] == {"gamma": 0.95, "epsilon": (0.05, 0.2)[alone.index(max(alone))]}
+
+
+def test_criterion_5_pools_the_seeds_trials():
+    one = {"seed": 1, "episodes": 100, "agent": {}, "final_reward": 200.0,
+           "giant_swing_at_end_per_trial": [1.0, 0.0, 1.0],
+           "first_giant_swing_episode_per_trial": [4.0, 101.0, 9.0]}  # fmt: skip
+    two = {**one, "seed": 2, "final_reward": 100.0,
+           "giant_swing_at_end_per_trial": [1.0, 1.0],
+           "first_giant_swing_episode_per_trial": [6.0, 7.0]}  # fmt: skip
+    pooled = search.pooled_learnability([one, two])
+    assert pooled["trials"] == 5 and pooled["seed"] == [1, 2]
+    assert pooled["giant_swing_at_end"] == pytest.approx(0.8)
+    assert pooled["median_first_giant_swing_episode"] == 7.0
+    assert pooled["giant_swing_at_end_ci"] == pytest.approx((0.376, 0.964), abs=1e-3)
+    assert pooled["final_reward"] == 150.0
+    assert not pooled["passed"]  # 5 trials: criterion 5 asks for at least 20
+    full = {"giant_swing_at_end_per_trial": [1.0] * 20,
+            "first_giant_swing_episode_per_trial": [5.0] * 20}  # fmt: skip
+    many = search.pooled_learnability([{**one, **full}])
+    assert many["passed"] and many["giant_swing_at_end"] == 1.0
+
+
+def test_pick_with_a_wilson_bound_skips_a_pass_on_too_few_trials():
+    rows = [
+        {"changes": "near", "distance": 0.1, "stage": 3, "passed": True,
+         "giant_swing_at_end_ci_low": 0.41},
+        {"changes": "far", "distance": 0.9, "stage": 3, "passed": True,
+         "giant_swing_at_end_ci_low": 0.55},
+    ]  # fmt: skip
+    assert search.pick(rows)["changes"] == "near"
+    assert search.pick(rows, min_wilson_low=0.5)["changes"] == "far"
+
+
+def test_a_shard_runs_its_candidates_numbered_as_in_the_spec(tmp_path):
+    # shard 1 of 2 runs only the second (1.5 N m: it fails the criterion-2 screen at once)
+    spec = {"base": {"episode_steps": 200},
+            "candidates": [{"servo_torque_limit": 0.4}, {"servo_torque_limit": 1.5}]}  # fmt: skip
+    rows = search.run(spec, tmp_path / "s.csv", log=lambda line: None, shard=(1, 2),
+                      screen_random=20)  # fmt: skip
+    assert [(r["candidate"], r["changes"], r["stage"]) for r in rows] == [
+        (1, '{"servo_torque_limit": 1.5}', 1)
+    ]
+
+
+def test_the_fifth_pass_table_names_the_tuned_agent_and_criterion_5_by_seed(tmp_path):
+    import csv
+
+    row = {"candidate": 0, "changes": "{}", "distance": 0, "stage": 3, "passed": True,
+           "failed": "", "wall_s": 1.0, "giant_swing_at_end": 0.61,
+           "tuned_agent": json.dumps({"alpha": 0.3, "epsilon": 0.1, "gamma": 0.95}),
+           "tuning_means": json.dumps([{"gamma": 0.95, "epsilon": 0.1, "alpha": 0.3,
+                                        "learning_reward": 305.2}]),
+           "giant_swing_at_end_by_seed": "[0.72, 0.5]",
+           "giant_swing_at_end_ci_low": 0.5123}  # fmt: skip
+    path = tmp_path / "fifth.csv"
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, search.COLUMNS, restval="")
+        writer.writeheader()
+        writer.writerow(row)
+    header, rule, line = search.markdown(path).splitlines()
+    assert header.count("|") == rule.count("|") == line.count("|") == 15
+    assert "alpha 0.3, epsilon 0.1 (0.1 0.3: 305.2)" in line
+    assert "[0.72, 0.5], 0.512" in line

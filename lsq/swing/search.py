@@ -509,15 +509,29 @@ def markdown(csv_path: Path) -> str:
         except ValueError:
             return value or "-"
 
+    tuned = any(r.get("tuned_agent") for r in rows)  # the fifth pass: two more columns
     lines = [
         "| # | changes from the spec's base | distance | random: no rotation "
         "(step / half step) | amplitude median deg (step / half, KS p) | converged | screen: "
         "giant swing / rotating | 1 | 3: first rotation s | 5: at end / median first | "
-        "failed | wall s |",
-        "|" + "---|" * 12,
+        "failed | wall s |"
+        + (" tuned agent (the tuning's means) | 5: at end by seed, Wilson low |" if tuned else ""),
+        "|" + "---|" * (14 if tuned else 12),
     ]
     for r in rows:
         changes = ", ".join(f"{k}={v}" for k, v in json.loads(r["changes"]).items()) or "(none)"
+        extra = ""
+        if tuned:
+            agent = json.loads(r["tuned_agent"]) if r.get("tuned_agent") else {}
+            means = json.loads(r["tuning_means"]) if r.get("tuning_means") else []
+            chosen = ", ".join(f"{k} {v}" for k, v in agent.items() if k != "gamma") or "-"
+            tried = "; ".join(
+                " ".join(f"{v}" for k, v in m.items() if k not in ("gamma", "learning_reward"))
+                + f": {m.get('learning_reward', '')}"
+                for m in means
+            )
+            seeds = r.get("giant_swing_at_end_by_seed") or "-"
+            extra = f" {chosen} ({tried}) | {seeds}, {cell(r, 'giant_swing_at_end_ci_low')} |"
         lines.append(
             f"| {r['candidate']} | {changes} | {cell(r, 'distance')} | "
             f"{cell(r, 'random_no_rotation')} / {cell(r, 'random_no_rotation_half_step')} | "
@@ -526,7 +540,7 @@ def markdown(csv_path: Path) -> str:
             f"{cell(r, 'screen_giant_swing')} / {cell(r, 'screen_rotating')} | "
             f"{r.get('stable') or '-'} | {cell(r, 'controller_first_rotation_s')} | "
             f"{cell(r, 'giant_swing_at_end')} / {cell(r, 'median_first_giant_swing_episode')} | "
-            f"{r['failed'] or 'none'} | {cell(r, 'wall_s', 4)} |"
+            f"{r['failed'] or 'none'} | {cell(r, 'wall_s', 4)} |" + extra
         )
     return "\n".join(lines)
 
