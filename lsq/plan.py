@@ -351,7 +351,7 @@ class Experiment:
         return {f"batch-{g:03d}": tuple(names[s : s + self.batch]) for g, s in enumerate(starts)}
 
     @property
-    def stacked(self) -> bool:
+    def stacks_tuning(self) -> bool:
         """Return whether each tuning group's candidates run in one job (``tuning.stack``)."""
         return bool(self.spec.get("tuning", {}).get("stack", False))
 
@@ -359,7 +359,7 @@ class Experiment:
         """Return the conditions of each job's condition directory: one each, or with
         ``tuning.stack`` a tuning group's candidates under ``stack-NNN`` (the other
         conditions keep a job each)."""
-        if not self.stacked:
+        if not self.stacks_tuning:
             return {name: () for name in self.conditions}
         grouped = {c for names in self.tuning_groups.values() for c in names}
         groups = self.tuning_groups.values()

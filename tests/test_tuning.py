@@ -196,7 +196,7 @@ def test_criterion_5_defaults_are_the_epsilon_greedy_agents():
 def test_stacked_tuning_runs_each_group_in_one_job(config):
     """tuning.stack: one job per group (stack-NNN), every candidate in exactly one job."""
     experiment = Plan(config, "paper", validate=False).experiments["swing_tuning"]
-    assert experiment.stacked
+    assert experiment.stacks_tuning
     chunks = experiment.chunks()
     assert [c.condition for c in chunks] == [f"stack-{g:03d}" for g in range(4)]
     for chunk, names in zip(chunks, experiment.tuning_groups.values(), strict=True):
