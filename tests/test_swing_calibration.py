@@ -56,6 +56,9 @@ def test_calibration_command_calibrates_the_task_of_the_given_overrides(tmp_path
     learnable = numbers["criteria"]["learnable"]
     assert {"giant_swing_at_end", "median_first_giant_swing_episode", "passed"} <= set(learnable)
     assert learnable["trials"] == 3 and learnable["passed"] is False  # fewer than 20 trials
+    from lsq.swing.calibrate import LEARNING_FIRST_TRIAL
+
+    assert learnable["first_trial"] == LEARNING_FIRST_TRIAL == 50  # not the search's trials
     low, high = learnable["giant_swing_at_end_ci"]  # Wilson: contains the estimate
     assert 0 <= low <= learnable["giant_swing_at_end"] <= high <= 1
     assert numbers["criteria"]["not_trivial"]["passed"] == (
@@ -90,3 +93,17 @@ def test_criterion_5_judges_the_giant_swing_at_the_end_and_its_first_episode(mon
     monkeypatch.setattr(learn, "run_chunk", table([True] * 20, first=3))
     result = learnability(cfg, trials=20)
     assert result["giant_swing_at_end"] == 1.0 and not result["passed"]  # first at 3 < 5
+
+
+def test_criterion_5_from_a_later_first_trial_runs_those_trials_of_the_seed(monkeypatch):
+    """``first_trial`` k runs trials k.. of the seed: the same per-trial results as the
+    same trials of a run from trial 0 (the command checks the default on trials 50..,
+    which the calibration search did not run)."""
+    from dataclasses import replace
+
+    cfg = replace(GiantSwingTaskConfig(), episode_steps=100)
+    whole = learnability(cfg, trials=3, episodes=3, episode_steps=100)
+    later = learnability(cfg, trials=2, episodes=3, episode_steps=100, first_trial=1)
+    assert later["first_trial"] == 1 and whole["first_trial"] == 0
+    assert later["final_reward_per_trial"] == whole["final_reward_per_trial"][1:]
+    assert whole["final_reward_per_trial"][0] != whole["final_reward_per_trial"][1]

@@ -199,7 +199,7 @@ def test_tune_is_the_dags_rule_on_lone_runs_of_every_combination():
 
 
 def test_criterion_5_pools_the_seeds_trials():
-    one = {"seed": 1, "episodes": 100, "agent": {}, "final_reward": 200.0,
+    one = {"seed": 1, "first_trial": 0, "episodes": 100, "agent": {}, "final_reward": 200.0,
            "giant_swing_at_end_per_trial": [1.0, 0.0, 1.0],
            "first_giant_swing_episode_per_trial": [4.0, 101.0, 9.0]}  # fmt: skip
     two = {**one, "seed": 2, "final_reward": 100.0,

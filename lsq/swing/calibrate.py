@@ -14,7 +14,9 @@
    the experiments run) ends in a sustained giant swing (``giant_swing_at_end``,
    lsq.stats) in >= 60% of >= 20 trials, and not trivially: the median
    ``first_giant_swing_episode`` is >= 5.  Run on the calibration's own TUNING_SEED,
-   disjoint from every experiment's seed (config/config.yaml: 2013xxxx).
+   disjoint from every experiment's seed (config/config.yaml: 2013xxxx), on trials
+   LEARNING_FIRST_TRIAL .. (the calibration search's fifth pass picked the default on
+   trials 0-49 of this seed, so the command checks it on trials none of the search ran).
 """
 
 from __future__ import annotations
@@ -32,10 +34,12 @@ from lsq.swing.controller import REFERENCE_TABLES, PumpingController
 from lsq.swing.engine import LockstepEngine, SimulationDiverged, build_model
 from lsq.swing.metrics import EpisodeAccumulator
 
-# Criterion 5's seed (trials 0 ..), not an experiment's; the calibration search
-# (lsq.swing.search) uses SEARCH_SEED, so the default is checked on trials it was not
+# Criterion 5's seed, not an experiment's.  The calibration search (lsq.swing.search) runs
+# SEARCH_SEED and, in its fifth pass, trials 0-49 of this one too (docs/giant_swing.md); the
+# command starts at LEARNING_FIRST_TRIAL, so the default is checked on trials it was not
 # picked on.
 TUNING_SEED = 20121201
+LEARNING_FIRST_TRIAL = 50
 LEARNED_AT_END = 0.6  # criterion 5: fraction of trials in a giant swing at the end
 MIN_FIRST_GIANT_SWING = 5  # criterion 5: median first giant-swing episode, at least
 MIN_LEARNING_TRIALS = 20  # criterion 5 is judged on at least this many trials
@@ -259,6 +263,7 @@ def learnability(
     episode_steps: int = 1000,
     final_fraction: float = 0.1,
     seed: int = TUNING_SEED,
+    first_trial: int = 0,
     threads: int = 1,
 ) -> dict:
     """Criterion 5: epsilon-greedy Q-learning (``agent``, default CRITERION_5_AGENT's)
@@ -266,7 +271,8 @@ def learnability(
     first random (the paper's protocol, whatever ``cfg``'s);
     return giant_swing_at_end, the median first_giant_swing_episode (censored at
     ``episodes``), passed, and the share of giant-swing and of rotating episodes and the
-    reward in the last ``final_fraction`` of episodes, the wall time.
+    reward in the last ``final_fraction`` of episodes, the wall time.  Trials
+    ``first_trial`` .. ``first_trial + trials - 1`` of ``seed``.
     """
     from dataclasses import replace
 
@@ -287,7 +293,8 @@ def learnability(
         greedy_evaluations=0,
     )
     start = time.perf_counter()
-    table = run_chunk(task, agent, seeding.trial_seeds(seed, 0, trials), list(range(trials)),
+    ids = list(range(first_trial, first_trial + trials))
+    table = run_chunk(task, agent, seeding.trial_seeds(seed, first_trial, trials), ids,
                       threads=threads)  # fmt: skip
     wall = time.perf_counter() - start
     at_end = stats.giant_swing_at_end(stats.FINAL_FRACTION)(table)
@@ -297,6 +304,7 @@ def learnability(
         "trials": trials,
         "episodes": task.episodes,
         "seed": seed,
+        "first_trial": first_trial,
         "agent": {k: getattr(agent, k) for k in ("name", "alpha", "gamma", "epsilon")},
         "giant_swing_at_end": float(at_end.mean()),
         "giant_swing_at_end_ci": wilson(int(at_end.sum()), trials),
@@ -335,6 +343,13 @@ def main(argv=None) -> None:
     )
     parser.add_argument(
         "--learn-trials", type=int, default=LEARNING_TRIALS, help="trials of criterion 5"
+    )
+    parser.add_argument(
+        "--learn-first",
+        type=int,
+        default=LEARNING_FIRST_TRIAL,
+        help=f"criterion 5's first trial of TUNING_SEED (default {LEARNING_FIRST_TRIAL}: "
+        "trials the calibration search did not run)",
     )
     parser.add_argument(
         "--overrides",
@@ -399,6 +414,7 @@ def main(argv=None) -> None:
             trials=3 if small else args.learn_trials,
             episodes=3 if small else None,
             episode_steps=100 if small else 1000,
+            first_trial=args.learn_first,
             threads=args.threads,
         )
         print("5 learned by epsilon-greedy Q-learning:", learnable)
@@ -447,7 +463,7 @@ def criteria(stability: dict, randomness: dict, controller: dict, learnable: dic
         },
     }
     keys = (
-        "trials", "episodes", "seed", "agent", "giant_swing_at_end",
+        "trials", "episodes", "seed", "first_trial", "agent", "giant_swing_at_end",
         "giant_swing_at_end_ci", "median_first_giant_swing_episode",
     )  # fmt: skip
     out["learnable"] = (

@@ -289,6 +289,7 @@ def pooled_learnability(results: list[dict]) -> dict:
         "trials": trials,
         "episodes": results[0]["episodes"],
         "seed": [r["seed"] for r in results],
+        "first_trial": [r["first_trial"] for r in results],
         "agent": results[0]["agent"],
         "giant_swing_at_end": float(np.mean(at_end)),
         "giant_swing_at_end_ci": wilson(int(round(sum(at_end))), trials),
