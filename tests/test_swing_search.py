@@ -257,5 +257,5 @@ def test_the_fifth_pass_table_names_the_tuned_agent_and_criterion_5_by_seed(tmp_
         writer.writerow(row)
     header, rule, line = search.markdown(path).splitlines()
     assert header.count("|") == rule.count("|") == line.count("|") == 15
-    assert "alpha 0.3, epsilon 0.1 (0.1 0.3: 305.2)" in line
+    assert "alpha 0.3, epsilon 0.1 (epsilon 0.1 alpha 0.3: 305.2)" in line
     assert "[0.72, 0.5], 0.512" in line

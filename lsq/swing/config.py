@@ -38,10 +38,11 @@ class GiantSwingTaskConfig:
     # Position servos: gain kp (N m / rad), velocity gain kv (N m s / rad), torque limit (N m).
     servo_kp: float = 2.0
     servo_kv: float = 0.05
-    # 1.2 N m (0.4 before issue 12, 0.8 in its second pass): the third pass of the
-    # calibration search, the passing candidate closest to the old domain
-    # (docs/giant_swing.md, calibration search).
-    servo_torque_limit: float = 1.2
+    # 1.3 N m (0.4 before issue 12, 0.8 in its second pass, 1.2 in its third): the fifth
+    # pass of the calibration search, the candidate closest to the old domain whose own
+    # equal-tuning pick learns the giant swing (criterion 5 on 100 trials; 1.2 N m: 0.53)
+    # (docs/giant_swing.md, calibration search, fifth pass).
+    servo_torque_limit: float = 1.3
     # Physics step (s), MuJoCo integrator and control period (s); the control period is a
     # whole number of steps.  RK4 at 12.5 ms, 4 substeps of the 0.05-s control period (the
     # calibration search's third pass: at 0.1 s the robot turns once in about 5 decisions

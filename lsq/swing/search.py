@@ -527,7 +527,7 @@ def markdown(csv_path: Path) -> str:
             means = json.loads(r["tuning_means"]) if r.get("tuning_means") else []
             chosen = ", ".join(f"{k} {v}" for k, v in agent.items() if k != "gamma") or "-"
             tried = "; ".join(
-                " ".join(f"{v}" for k, v in m.items() if k not in ("gamma", "learning_reward"))
+                " ".join(f"{k} {v}" for k, v in m.items() if k not in ("gamma", "learning_reward"))
                 + f": {m.get('learning_reward', '')}"
                 for m in means
             )

@@ -14,7 +14,7 @@ bar_damping: 0.001           # N m s/rad, hands on the bar; GIANT_SWING.md, the 
 joint_damping: 0.0           # N m s/rad, shoulder and hip; GIANT_SWING.md, the search's pick (docs)
 servo_kp: 2.0                # N m/rad, position-servo gain; GIANT_SWING.md starting point
 servo_kv: 0.05               # N m s/rad, servo velocity gain; GIANT_SWING.md starting point
-servo_torque_limit: 1.2      # N m, hobby-servo limit (0.4-1.5 N m); the search's third-pass pick (docs: search)
+servo_torque_limit: 1.3      # N m, hobby-servo limit (0.4-1.5 N m); the search's fifth-pass pick (docs: search)
 timestep: 0.0125             # s, physics step (RK4): 4 substeps of the control period; the timestep study's pick (docs)
 integrator: RK4              # MuJoCo integrator (RK4 | implicitfast | implicit | Euler); implicitfast 5 ms is not converged
 control_period: 0.05         # s, one action held per period; the search's third pass (0.1: GIANT_SWING.md)
