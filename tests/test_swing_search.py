@@ -259,3 +259,18 @@ def test_the_fifth_pass_table_names_the_tuned_agent_and_criterion_5_by_seed(tmp_
     assert header.count("|") == rule.count("|") == line.count("|") == 15
     assert "alpha 0.3, epsilon 0.1 (epsilon 0.1 alpha 0.3: 305.2)" in line
     assert "[0.72, 0.5], 0.512" in line
+
+
+def test_the_search_figure_adds_criterion_5_for_a_tuned_pass(tmp_path):
+    from pathlib import Path
+
+    from PIL import Image
+
+    data = Path(__file__).parent.parent / "docs" / "data"
+    widths = {}
+    for name in ("fourth", "fifth"):
+        png = tmp_path / f"{name}.png"
+        spec = json.loads((data / f"giant_swing_search_{name}.json").read_text())
+        search.plot(data / f"giant_swing_search_{name}.csv", png, base=spec["base"])
+        widths[name] = Image.open(png).size[0]
+    assert widths["fifth"] == pytest.approx(1.5 * widths["fourth"], rel=0.01)  # a third panel

@@ -569,7 +569,9 @@ def plot(
     torque = torque_of(rows, (base or {}).get("servo_torque_limit", TODAY.servo_torque_limit))
     converged = rows.get("step_converged", pd.Series(False, index=rows.index)).astype(str) == "True"
     passed = rows["passed"].astype(str) == "True"
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8))
+    tuned = "tuned_agent" in rows and rows["tuned_agent"].notna().any()
+    fig, axes = plt.subplots(1, 3 if tuned else 2, figsize=(15 if tuned else 10, 3.8))
+    left, right = axes[0], axes[1]
     if first_pass is not None and first_pass.exists():
         old = pd.read_csv(first_pass)
         left.scatter(torque_of(old), old["random_no_rotation"], color="grey", marker="s",
@@ -600,10 +602,45 @@ def plot(
     right.set_title("learning screen, epsilon-greedy Q-learning (feasible above the line)",
                     fontsize=8)  # fmt: skip
     right.legend(fontsize=6)
+    if tuned:
+        criterion_5_panel(axes[2], rows)
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=130)
     plt.close(fig)
+
+
+def criterion_5_panel(ax, rows) -> None:
+    """Draw the fifth pass's criterion 5 per candidate: the pooled giant_swing_at_end with
+    its Wilson 95% CI, each seed's fraction, the criterion's 0.6 and the pick's bound."""
+    from lsq.swing.timestep import wilson
+
+    done = rows[rows["giant_swing_at_end_by_seed"].notna()].reset_index(drop=True)
+    labels = []
+    for i, row in done.iterrows():
+        changes = {k: v for k, v in json.loads(row["changes"]).items() if k != "agent.gamma"}
+        agent = json.loads(row["tuned_agent"])
+        labels.append(
+            (", ".join(f"{k.replace('servo_torque_limit', 'torque')} {v}"
+                       for k, v in changes.items()) or "default")
+            + f"\n(eps {agent['epsilon']}, alpha {agent['alpha']})"
+        )  # fmt: skip
+        n = int(row["learn_trials"])
+        point = float(row["giant_swing_at_end"])
+        low, high = wilson(int(round(point * n)), n)
+        good = str(row["passed"]) == "True" and low >= 0.5
+        ax.errorbar(i, point, yerr=[[point - low], [high - point]], fmt="o", capsize=4,
+                    color="tab:green" if good else "tab:grey")  # fmt: skip
+        for value in json.loads(row["giant_swing_at_end_by_seed"]):
+            ax.scatter(i + 0.15, value, marker="_", s=80, color="black")
+    ax.axhline(0.6, color="red", lw=0.8, ls="--", label="criterion 5: 0.6")
+    ax.axhline(0.5, color="orange", lw=0.8, ls=":", label="pick: Wilson low >= 0.5")
+    ax.set_xticks(range(len(labels)), labels, fontsize=6)
+    ax.set_ylim(0, 1)
+    ax.set_ylabel("giant_swing_at_end (pooled; dashes: each seed)")
+    ax.set_title("criterion 5 with each domain's own tuned agent (green: passes the pick)",
+                 fontsize=8)  # fmt: skip
+    ax.legend(fontsize=6, loc="lower right")
 
 
 def main(argv=None) -> None:
