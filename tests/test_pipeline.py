@@ -54,6 +54,17 @@ def test_added_condition_is_in_the_figures_and_report(smoke_run):
     assert "data:image/png;base64," in html  # self-contained
 
 
+def test_report_names_criterion_5s_trials_from_the_calibration(smoke_run):
+    import json
+
+    numbers = json.loads((smoke_run / "results/calibration/swing.json").read_text())
+    learned = numbers["criteria"]["learnable"]
+    first, last = learned["first_trial"], learned["first_trial"] + learned["trials"] - 1
+    assert first == 50  # trials no calibration search ran
+    html = (smoke_run / "paper/build/report.html").read_text()
+    assert f"(trials {first}-{last}, none of which the calibration search ran)" in html
+
+
 def test_resolved_config_is_saved_beside_every_trial_table(smoke_run):
     tables = sorted((smoke_run / "results/trials").rglob("*.parquet"))
     assert tables
