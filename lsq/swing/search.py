@@ -686,7 +686,7 @@ def main(argv=None) -> None:
         shard=(k, n),
     )
     best = pick(rows, spec.get("pick", {}).get("min_wilson_low", 0.0))
-    print("picked:", best)
+    print("picked:" if n == 1 else f"picked among shard {k}/{n}'s rows only:", best)
 
 
 if __name__ == "__main__":
