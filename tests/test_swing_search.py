@@ -274,3 +274,17 @@ def test_the_search_figure_adds_criterion_5_for_a_tuned_pass(tmp_path):
         search.plot(data / f"giant_swing_search_{name}.csv", png, base=spec["base"])
         widths[name] = Image.open(png).size[0]
     assert widths["fifth"] == pytest.approx(1.5 * widths["fourth"], rel=0.01)  # a third panel
+
+
+@pytest.mark.parametrize("shard", ["2/2", "one/2", "1"])
+def test_a_bad_shard_is_refused_before_anything_runs(tmp_path, shard):
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps({"candidates": [{"servo_torque_limit": 1.5}]}))
+    out = tmp_path / "search.csv"
+    result = subprocess.run(
+        [sys.executable, "-m", "lsq.swing.search", "--spec", str(spec), "--out", str(out),
+         "--shard", shard],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert result.returncode == 2 and f"--shard {shard!r} is not K/N" in result.stderr
+    assert not out.exists()
