@@ -317,14 +317,25 @@ def learnability(
         "final_reward_per_trial": last.groupby("trial")["reward"].mean().round(3).tolist(),
         "wall_s": wall,
     }
-    result["passed"] = bool(
-        result["giant_swing_at_end"] >= LEARNED_AT_END
-        and result["median_first_giant_swing_episode"] >= MIN_FIRST_GIANT_SWING
-        and trials >= MIN_LEARNING_TRIALS
+    result["passed"] = learned(
+        result["giant_swing_at_end"], result["median_first_giant_swing_episode"], trials
     )
     curve = table.groupby("episode")["giant_swing"].mean()
     result["giant_swing_by_episode"] = pd.Series(curve).round(4).tolist()
     return result
+
+
+def learned(
+    giant_swing_at_end: float, median_first_giant_swing_episode: float, trials: int
+) -> bool:
+    """Return criterion 5's verdict: the fraction of trials ending in a giant swing reaches
+    LEARNED_AT_END, not trivially (median first giant-swing episode >= MIN_FIRST_GIANT_SWING),
+    on at least MIN_LEARNING_TRIALS trials."""
+    return bool(
+        giant_swing_at_end >= LEARNED_AT_END
+        and median_first_giant_swing_episode >= MIN_FIRST_GIANT_SWING
+        and trials >= MIN_LEARNING_TRIALS
+    )
 
 
 def main(argv=None) -> None:

@@ -243,14 +243,16 @@ def tune(
     ``trials`` x ``episodes`` (the first random, 1000 steps, from hanging still: the
     swing_tuning experiment's protocol), every combination on the same trial seeds of
     ``tuning["seed"]`` (as the DAG's conditions share theirs), stacked in one engine; the
-    pick is lsq.tuning's rule: the best mean over trials of the summary ``metric``, in its
-    direction, the first of ties.  Returns the pick's agent parameters, every
+    pick is lsq.tuning.select's: the best mean over trials of the summary ``metric``, in
+    its direction, the first of ties.  Returns the pick's agent parameters, every
     combination's mean and the wall time.
     """
+    import pandas as pd
+
     from lsq import seeding
+    from lsq import tuning as equal_tuning
     from lsq.stats import ANALYSES
     from lsq.td.learn import run_chunks
-    from lsq.tuning import lower_is_better
 
     start = time.perf_counter()
     task = replace(cfg, episodes=tuning["episodes"], episode_steps=1000, random_episodes=1,
@@ -264,15 +266,22 @@ def tune(
     ids = list(range(tuning["trials"]))
     items = [(task, QEpsilonGreedyConfig(**combo), seeds, ids) for combo in combos]
     tables = run_chunks(items, threads=threads)
-    summary = next(s for s in ANALYSES["swing"].summaries if s.name == tuning["metric"])
-    means = np.array([float(summary.compute(table).mean()) for table in tables])
-    best = int(np.argmin(means) if lower_is_better("swing", tuning["metric"]) else np.argmax(means))
+    metric = tuning["metric"]
+    summary = next(s for s in ANALYSES["swing"].summaries if s.name == metric)
+    names = [str(i) for i in range(len(combos))]  # the combinations as lsq.tuning's conditions
+    trials = pd.concat(
+        [pd.DataFrame({"condition": name, metric: summary.compute(table).to_numpy()})
+         for name, table in zip(names, tables, strict=True)]
+    )  # fmt: skip
+    lower = equal_tuning.lower_is_better("swing", metric)
+    chosen = equal_tuning.select(trials, {"search": {n: [] for n in names}}, metric, lower)
+    rows = chosen["search"]["candidates"]
     return {
-        "selected": combos[best],
+        "selected": combos[int(chosen["search"]["selected"])],
         "means": [
-            {**combo, tuning["metric"]: round(float(m), 2)}
-            for combo, m in zip(combos, means, strict=True)
-        ],  # fmt: skip
+            {**combo, metric: round(row["mean"], 2)}
+            for combo, row in zip(combos, rows, strict=True)
+        ],
         "wall_s": round(time.perf_counter() - start, 1),
     }
 
@@ -296,10 +305,8 @@ def pooled_learnability(results: list[dict]) -> dict:
         "median_first_giant_swing_episode": float(np.median(first)),
         "final_reward": float(np.mean([r["final_reward"] for r in results])),
     }
-    pooled["passed"] = bool(
-        pooled["giant_swing_at_end"] >= calibrate.LEARNED_AT_END
-        and pooled["median_first_giant_swing_episode"] >= calibrate.MIN_FIRST_GIANT_SWING
-        and trials >= calibrate.MIN_LEARNING_TRIALS
+    pooled["passed"] = calibrate.learned(
+        pooled["giant_swing_at_end"], pooled["median_first_giant_swing_episode"], trials
     )
     return pooled
 
@@ -344,8 +351,8 @@ def evaluate(
     criterion_5_seeds: list[int] | None = None,
 ) -> dict:
     """Return one candidate's row (stages in the module docstring); ``agent``: criterion
-    5's epsilon-greedy config, or with ``tuning`` (``tuning_spec``) the parameters, {name:
-    value}, the tuning starts from."""
+    5's epsilon-greedy parameters, {name: value} (None: CRITERION_5_AGENT's), or with
+    ``tuning`` (``tuning_spec``) those the tuning starts from."""
     start = time.perf_counter()
     row: dict = {"stage": 1, "passed": False, "failed": ""}
     try:
@@ -375,7 +382,8 @@ def evaluate(
             tuned = tune(cfg, tuning, agent=agent)
             row["tuned_agent"] = json.dumps(tuned["selected"], sort_keys=True)
             row["tuning_means"] = json.dumps(tuned["means"])
-            agent = QEpsilonGreedyConfig(**tuned["selected"])
+            agent = tuned["selected"]
+        agent = QEpsilonGreedyConfig(**agent) if agent else None
         screen = calibrate.learnability(
             cfg,
             agent=agent, trials=screen_trials, episodes=screen_episodes, seed=seed, threads=1,
@@ -486,11 +494,7 @@ def run(
         agent = {k[len("agent.") :]: v for k, v in changes.items() if k.startswith("agent.")}
         cfg = replace(TODAY, **{**base, **task})
         row = {"candidate": i, "changes": key, "distance": distance(cfg, agent=agent)}
-        if tuning is None:
-            agent_cfg = QEpsilonGreedyConfig(**agent) if agent else None
-            row.update(evaluate(cfg, agent=agent_cfg, criterion_5_seeds=seeds, **sizes))
-        else:
-            row.update(evaluate(cfg, agent=agent, tuning=tuning, criterion_5_seeds=seeds, **sizes))
+        row.update(evaluate(cfg, agent=agent, tuning=tuning, criterion_5_seeds=seeds, **sizes))
         rows.append(row)
         with out.open("a", newline="") as f:
             csv.DictWriter(f, COLUMNS, restval="").writerow(row)
@@ -547,7 +551,11 @@ def markdown(csv_path: Path) -> str:
 
 
 def plot(
-    csv_path: Path, png: Path, first_pass: Path | None = None, base: dict | None = None
+    csv_path: Path,
+    png: Path,
+    first_pass: Path | None = None,
+    base: dict | None = None,
+    min_wilson_low: float = 0.0,
 ) -> None:
     """Draw where the feasible region lies, against the servo torque limit: left, criterion
     2 (random episodes without a full rotation; the line at 0.9), with ``first_pass``'s
@@ -603,16 +611,17 @@ def plot(
                     fontsize=8)  # fmt: skip
     right.legend(fontsize=6)
     if tuned:
-        criterion_5_panel(axes[2], rows)
+        criterion_5_panel(axes[2], rows, min_wilson_low)
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=130)
     plt.close(fig)
 
 
-def criterion_5_panel(ax, rows) -> None:
+def criterion_5_panel(ax, rows, min_wilson_low: float) -> None:
     """Draw the fifth pass's criterion 5 per candidate: the pooled giant_swing_at_end with
-    its Wilson 95% CI, each seed's fraction, the criterion's 0.6 and the pick's bound."""
+    its Wilson 95% CI, each seed's fraction, the criterion's threshold and the pick's bound
+    (green: what ``pick`` accepts)."""
     from lsq.swing.timestep import wilson
 
     done = rows[rows["giant_swing_at_end_by_seed"].notna()].reset_index(drop=True)
@@ -628,13 +637,16 @@ def criterion_5_panel(ax, rows) -> None:
         n = int(row["learn_trials"])
         point = float(row["giant_swing_at_end"])
         low, high = wilson(int(round(point * n)), n)
-        good = str(row["passed"]) == "True" and low >= 0.5
+        good = str(row["passed"]) == "True" and low >= min_wilson_low
         ax.errorbar(i, point, yerr=[[point - low], [high - point]], fmt="o", capsize=4,
                     color="tab:green" if good else "tab:grey")  # fmt: skip
         for value in json.loads(row["giant_swing_at_end_by_seed"]):
             ax.scatter(i + 0.15, value, marker="_", s=80, color="black")
-    ax.axhline(0.6, color="red", lw=0.8, ls="--", label="criterion 5: 0.6")
-    ax.axhline(0.5, color="orange", lw=0.8, ls=":", label="pick: Wilson low >= 0.5")
+    threshold = calibrate.LEARNED_AT_END
+    ax.axhline(threshold, color="red", lw=0.8, ls="--", label=f"criterion 5: {threshold:g}")
+    if min_wilson_low > 0:
+        ax.axhline(min_wilson_low, color="orange", lw=0.8, ls=":",
+                   label=f"pick: Wilson low >= {min_wilson_low:g}")  # fmt: skip
     ax.set_xticks(range(len(labels)), labels, fontsize=6)
     ax.set_ylim(0, 1)
     ax.set_ylabel("giant_swing_at_end (pooled; dashes: each seed)")
@@ -662,8 +674,10 @@ def main(argv=None) -> None:
     )
     args = parser.parse_args(argv)
     if args.plot:
-        base = json.loads(Path(args.spec).read_text()).get("base", {})
-        plot(Path(args.out), Path(args.plot), args.first_pass and Path(args.first_pass), base)
+        spec = json.loads(Path(args.spec).read_text())
+        low = spec.get("pick", {}).get("min_wilson_low", 0.0)
+        first = args.first_pass and Path(args.first_pass)
+        plot(Path(args.out), Path(args.plot), first, spec.get("base", {}), low)
         print(markdown(Path(args.out)))
         return
     spec = json.loads(Path(args.spec).read_text())
