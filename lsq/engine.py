@@ -62,6 +62,7 @@ class StepOutcome:
     angle: np.ndarray  # the metric angle after the step (rad)
     velocity: np.ndarray  # its rate after the step (rad/s)
     at_target: np.ndarray | None = None  # bool, in the goal region after the step
+    terminal: np.ndarray | None = None  # bool, a terminal state reached (None: never ends early)
 
     @property
     def bar_angle(self) -> np.ndarray:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from lsq.swing.config import GiantSwingTaskConfig
+from lsq.protocol import evaluated_after
 from lsq.validation import ConfigError, check_choice, check_episode_protocol, check_range
 
 # dm_control.suite.acrobot's tasks: swingup (dense tolerance of the tip to the target),
@@ -79,8 +79,9 @@ class AcrobotTaskConfig:
         """Return ``success_time`` in control steps (at least one)."""
         return max(1, round(self.success_time / self.control_period))
 
-    # The same schedule of greedy evaluations as the giant swing's (one definition).
-    evaluated_after = GiantSwingTaskConfig.evaluated_after
+    def evaluated_after(self, episode: int) -> bool:
+        """Return whether a greedy evaluation follows ``episode`` (``lsq.protocol``)."""
+        return evaluated_after(self, episode)
 
 
 SCHEMAS = {"task": {"acrobot": AcrobotTaskConfig}}

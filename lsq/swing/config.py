@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from lsq.protocol import evaluated_after
 from lsq.validation import ConfigError, check_choice, check_episode_protocol, check_range
 
 REWARDS = ("height", "rotation")
@@ -115,10 +116,8 @@ class GiantSwingTaskConfig:
         return round(self.control_period / self.timestep)
 
     def evaluated_after(self, episode: int) -> bool:
-        """Return whether a greedy evaluation follows ``episode`` (0-based): after episodes
-        ceil(k E / n) - 1 for k = 1 .. n (E episodes, n evaluations)."""
-        n, total = self.greedy_evaluations, self.episodes
-        return (episode + 1) * n // total > episode * n // total
+        """Return whether a greedy evaluation follows ``episode`` (``lsq.protocol``)."""
+        return evaluated_after(self, episode)
 
     @property
     def body_length(self) -> float:

@@ -54,6 +54,8 @@ class GiantSwingDomain:
     """
 
     has_target = False
+    # The bounds of one step's reward (LS-Q and UCB-Q normalise Q by them, lsq.td.agents).
+    reward_bounds = (0.0, 1.0)
     joints = JOINTS  # the hinges whose qpos/qvel a recorded trajectory holds
     # What the learning loop (lsq.td.learn) writes: every metric of lsq.swing.metrics,
     # and the greedy evaluation's columns with the metric each holds.

@@ -1,0 +1,13 @@
+"""The learning protocol every lockstep task shares (``lsq.td.learn``): which episodes a
+greedy evaluation follows.  Task configs of every domain call it, so no domain imports
+another for it."""
+
+from __future__ import annotations
+
+
+def evaluated_after(task, episode: int) -> bool:
+    """Return whether a greedy evaluation follows ``episode`` (0-based) of ``task``: after
+    episodes ceil(k E / n) - 1 for k = 1 .. n (E = ``task.episodes``, n =
+    ``task.greedy_evaluations``)."""
+    n, total = task.greedy_evaluations, task.episodes
+    return (episode + 1) * n // total > episode * n // total
