@@ -9,12 +9,13 @@ Sources.
     Toyoda et al. (2010): the LS-Q papers' giant-swing robot, a compact humanoid with
     arms, body and legs moving in one plane, free rotation of the hands on the bar,
     actuated shoulder and hip driven by hobby RC servos.
-[2] /work/shared/design/GIANT_SWING.md, "a measured starting point": links
-    0.12 / 0.13 / 0.15 m, masses 0.15 / 0.5 / 0.35 kg (arms / torso / legs; 0.40 m and
-    1.0 kg in all, a compact humanoid's size), position servos kp = 2 N m/rad,
-    kv = 0.05 N m s/rad, torque limit 0.4 N m, implicitfast at 5 ms.
-[3] Hobby servos of compact humanoids stall at about 0.4-1.5 N m; [2] found that
-    1.5 N m lets random actions spin the robot round, so the default is 0.4 N m.
+[2] docs/giant_swing.md, "The starting point": links 0.12 / 0.13 / 0.15 m, masses
+    0.15 / 0.5 / 0.35 kg (arms / torso / legs; 0.40 m and 1.0 kg in all, a compact
+    humanoid's size), position servos kp = 2 N m/rad, kv = 0.05 N m s/rad, bar damping
+    0.001 and joint damping 0 N m s/rad.
+[3] Hobby servos of compact humanoids stall at about 0.4-1.5 N m; the default torque
+    limit, 1.3 N m, is the calibration search's pick, and the physics step, RK4 at
+    12.5 ms, the timestep study's (docs/giant_swing.md).
 Structure follows dm_control/suite/acrobot.xml.
 -->
 <mujoco model="giant_swing">
@@ -22,7 +23,7 @@ Structure follows dm_control/suite/acrobot.xml.
   <include file="./common/skybox.xml"/>
   <include file="./common/materials.xml"/>
 
-  <!-- No contacts [GIANT_SWING.md]; no joint limits, so the model has no constraints and
+  <!-- No contacts [2]; no joint limits, so the model has no constraints and
        the constraint solver and its warm start are switched off (16% faster, same physics).
        Autoreset is off so that a diverged state shows as NaN instead of a silent reset. -->
   <option timestep="{timestep!r}" integrator="{integrator}" gravity="0 0 -9.81">

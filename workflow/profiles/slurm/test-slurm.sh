@@ -174,7 +174,7 @@ log "munged pid $!"
 for _ in $(seq 50); do [[ -S $SOCKET ]] && break; sleep 0.2; done
 munge -n -S "$SOCKET" | unmunge -S "$SOCKET" >/dev/null || die "munge credential round trip"
 
-# slurm.conf per /work/shared/design/SLURM.md; everything else under $SCRATCH/slurm.
+# slurm.conf as docs/slurm.md, "A one-node cluster"; everything else under $SCRATCH/slurm.
 SD=$SCRATCH/slurm
 mkdir -p "$SD/state" "$SD/spool"
 [[ -d /etc/slurm ]] || { mkdir -p /etc/slurm && CONF_DIR_MADE=1; }
