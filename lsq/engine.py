@@ -10,13 +10,16 @@ angle vectorised from the new state rows.
 The engine knows nothing of a particular robot: a *domain* object (``Domain`` below)
 supplies the model, the action -> control table, the initial state, and what a state
 row means (reward, discretisation, the angle the metrics read).  ``lsq.swing.engine``
-(the giant swing) and ``lsq.acrobot.engine`` (dm_control's acrobot) are the two
-domains; each keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own that
-builds its domain and hands it here.
+(the giant swing), ``lsq.acrobot.engine`` (dm_control's acrobot) and
+``lsq.cartpole.engine`` (dm_control's cartpole swing-up) are the domains; each keeps a
+``LockstepEngine(cfg, n_trials, threads=...)`` of its own that builds its domain and
+hands it here.
 
 Equivalence: a trial's trajectory is bitwise the one its domain's dm_control
-``Environment`` produces for the same actions (both domains' tests check the states
-bitwise and the rewards to 1e-12), and it does not depend on the other trials of the
+``Environment`` produces for the same actions (the domains' tests check the states
+bitwise and the rewards to 1e-12; the cartpole's while its cart is off the rail's end
+stops, see ``lsq.cartpole.engine``: ``mujoco.rollout`` starts the constraint solver cold
+every call), and it does not depend on the other trials of the
 chunk, on the chunk size or on the thread count (each rollout is independent and every
 vectorised operation is elementwise).
 """
@@ -36,7 +39,11 @@ CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL.value
 # A state this large is diverged (no real swing gets near); MuJoCo itself warns at 1e10.
 MAX_ABS_STATE = 1e6
 # The module of each task's domain: it exposes ``LockstepEngine(cfg, n_trials, threads=)``.
-DOMAINS = {"giant_swing": "lsq.swing.engine", "acrobot": "lsq.acrobot.engine"}
+DOMAINS = {
+    "giant_swing": "lsq.swing.engine",
+    "acrobot": "lsq.acrobot.engine",
+    "cartpole": "lsq.cartpole.engine",
+}
 
 
 class SimulationDiverged(RuntimeError):

@@ -32,9 +32,10 @@ SIMULATORS = {
     "bandit": "lsq.bandits.simulate",
     "giant_swing": "lsq.td.learn",
     "acrobot": "lsq.td.learn",
+    "cartpole": "lsq.td.learn",
 }
 # The tasks whose simulator takes MuJoCo's thread count.
-THREADED = ("giant_swing", "acrobot")
+THREADED = ("giant_swing", "acrobot", "cartpole")
 
 LABELS = ("experiment", "problem", "condition")
 

@@ -79,3 +79,15 @@ def test_acrobot_benchmark_reports_its_ratios_side_by_side(tmp_path):
             result[f"{top}_us_per_trial_step"] / result[f"{bottom}_us_per_trial_step"]
         )
     assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (4, 20, 2)
+
+
+def test_cartpole_benchmark_reports_its_ratios_side_by_side(tmp_path):
+    result = run_bench(
+        tmp_path,
+        "cartpole",
+        *("--trials", "3", "--steps", "20", "--naive-trials", "1", "--repeats", "2"),
+    )
+    assert result["engine_over_physics"] == (
+        result["engine_us_per_trial_step"] / result["physics_us_per_trial_step"]
+    )
+    assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (3, 20, 2)

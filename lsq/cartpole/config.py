@@ -1,0 +1,92 @@
+"""The cartpole task's parameters: one dataclass, usable as a Hydra structured config.
+
+The physics, the swing-up start and the reward are dm_control's
+(``dm_control.suite.cartpole``, task ``swingup``); this config chooses only what the suite
+leaves open: the discrete forces, the tabular state, the start (the suite's random one or
+its mean), the protocol and what counts as a success.  The constants below are the
+installed suite's (``tests/test_cartpole_engine.py`` checks each against dm_control).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from lsq.protocol import evaluated_after
+from lsq.validation import ConfigError, check_choice, check_episode_protocol, check_range
+
+# The slide motor's ctrlrange in cartpole.xml (gear 10: a control of 1 is a 10-N force).
+CTRL_RANGE = (-1.0, 1.0)
+# The slider joint's range in cartpole.xml (m): the rail's end stops (a soft limit, the
+# cart can press slightly past it).  The cart-position bins span it.
+SLIDER_RANGE = (-1.8, 1.8)
+# The suite's control step: its Environment gets no control_timestep, so one control step
+# is one physics step, the MJCF's timestep of 0.01 s; its episode is 10 s, 1000 steps.
+SUITE_CONTROL_TIMESTEP = 0.01
+# suite: the suite's swing-up start (Balance.initialize_episode, swing_up=True), drawn
+# per trial; hanging: its mean (hanging still, cart centred), drawing nothing.
+INITIAL_STATES = ("suite", "hanging")
+
+
+@dataclass
+class CartpoleTaskConfig:
+    """Discrete forces, discretisation, start, protocol and success of the cartpole."""
+
+    name: str = "cartpole"
+    # Discrete actions: slide-motor controls in the actuator's ctrlrange [-1, 1] (x gear 10 N).
+    forces: list[float] = field(default_factory=lambda: [-1.0, 0.0, 1.0])
+    # Tabular state: uniform bins of the pole angle from hanging (wrapped onto [-pi, pi))
+    # x uniform bins of the cart position over the rail [-1.8, 1.8] m (outer bins take the
+    # overshoot past the stops) x the signs of the cart's and the pole's velocities.
+    angle_bins: int = 12
+    position_bins: int = 5
+    velocity_sign: bool = True
+    # Start of every learning episode: the suite's swing-up start (N(0, 0.01^2) cart and
+    # pole offsets from hanging, centred, and velocities), or its mean (hanging still).
+    initial_state: str = "suite"
+    # Success: inside the suite's sparse swing-up goal (|x| <= 0.25 m, cos >= 0.995) for this
+    # long without a break (s): one control step, i.e. entering the goal, which a pole
+    # swinging through the top passes in a few steps (docs/cartpole.md).
+    success_time: float = 0.01
+    # The stagnant-loop detector (lsq.swing.metrics): its window and longest period, in
+    # control steps (6 s and 3 s: the hanging pole's period is about 1.6 s).
+    loop_window: int = 600
+    loop_max_period: int = 300
+    # Protocol: control steps per episode (the suite's 10 s), episodes per trial, leading
+    # random episodes, greedy evaluation episodes (as the giant swing's, lsq.td.learn).
+    episode_steps: int = 1000
+    episodes: int = 100
+    random_episodes: int = 1
+    greedy_evaluations: int = 0
+
+    def __post_init__(self) -> None:
+        forces = list(self.forces)
+        if not forces:
+            raise ConfigError("task.forces=[] is empty: give at least one slide-motor control")
+        for value in forces:
+            check_range("task.forces", value, *CTRL_RANGE)
+        if len(set(forces)) != len(forces):
+            raise ConfigError(f"task.forces={forces!r} repeats a value")
+        check_range("task.angle_bins", self.angle_bins, 2, 360)
+        check_range("task.position_bins", self.position_bins, 2, 360)
+        check_choice("task.initial_state", self.initial_state, INITIAL_STATES)
+        check_range("task.success_time", self.success_time, 0.0, 1000.0, low_open=True)
+        check_range("task.loop_window", self.loop_window, 2, None)
+        check_range("task.loop_max_period", self.loop_max_period, 1, self.loop_window // 2)
+        check_episode_protocol(self)
+
+    @property
+    def control_period(self) -> float:
+        """Return the control step (s): the suite's, one physics step."""
+        return SUITE_CONTROL_TIMESTEP
+
+    @property
+    def success_steps(self) -> int:
+        """Return ``success_time`` in control steps (at least one)."""
+        return max(1, round(self.success_time / self.control_period))
+
+    def evaluated_after(self, episode: int) -> bool:
+        """Return whether a greedy evaluation follows ``episode`` (``lsq.protocol``)."""
+        return evaluated_after(self, episode)
+
+
+SCHEMAS = {"task": {"cartpole": CartpoleTaskConfig}}
