@@ -233,7 +233,7 @@ STAGNANT_MEASURES = {
 def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Judge 'baseline gets caught in stagnant loops; target avoids or escapes them'.
 
-    Rule: being stuck is measured two ways (lsq.swing.metrics' detector): stagnant_fraction,
+    Rule: being stuck is measured two ways (lsq.metrics' detector): stagnant_fraction,
     the fraction of a trial's learning episodes flagged (the executed actions, exploration
     included), and greedy_stagnant, the fraction of trials whose last greedy evaluation
     episode (exploration off) is flagged, where the run has one. The premise holds if on
@@ -311,7 +311,7 @@ def _ends_worse(tests: pd.DataFrame, target: str, baseline: str) -> list[pd.Seri
 
 
 # Shown beside claim 3's verdict: a policy can avoid loops without swinging well.
-# The sustained giant swing (lsq.swing.metrics' giant_swing flag; lsq.stats): beside the
+# The sustained giant swing (lsq.metrics' giant_swing flag; lsq.stats): beside the
 # rewards of claims 2 and 3, whether anyone learns the behaviour the paper studies.
 GIANT_SWING_SUMMARIES = ("giant_swing_at_end", "first_giant_swing_episode")
 CONTEXT_SUMMARIES = ("greedy_reward", "swinging_at_end", *GIANT_SWING_SUMMARIES)

@@ -118,7 +118,8 @@ class LockstepEngine:
     """Steps ``n_trials`` trials of ``domain`` in lockstep; see the module docstring.
 
     ``reset()`` puts every trial in the domain's initial state and returns the discrete
-    states; ``step(actions)`` applies one discrete action per trial for one control period
+    states, ``reset_trials(mask)`` only some of them (episodes that end at different
+    steps); ``step(actions)`` applies one discrete action per trial for one control period
     and returns a ``StepOutcome`` whose arrays are overwritten by the next call (copy what
     you keep).  Raises ``SimulationDiverged`` rather than return a diverged state.
     """
@@ -148,14 +149,21 @@ class LockstepEngine:
         self._control = np.empty((n_trials, self.substeps, self.model.nu))
         self._ctrl = np.empty((n_trials, self.model.nu))
         self._finite = np.empty((n_trials, nstate), dtype=bool)
-        self.step_count = 0
-        has_target = getattr(domain, "has_target", False)
-        self.outcome = StepOutcome(
-            states=np.empty(n_trials, dtype=np.int64),
-            rewards=np.empty(n_trials),
-            angle=np.empty(n_trials),
-            velocity=np.empty(n_trials),
-            at_target=np.zeros(n_trials, dtype=bool) if has_target else None,
+        self.step_count = 0  # control steps since the last reset of every trial
+        self.steps = np.zeros(n_trials, dtype=np.int64)  # each trial's, since its own reset
+        self.outcome = self._new_outcome(n_trials)
+
+    def _new_outcome(self, n: int) -> StepOutcome:
+        """Return a StepOutcome of ``n`` trials of this domain (terminal: all False)."""
+        has_target = getattr(self.domain, "has_target", False)
+        terminates = getattr(self.domain, "terminates", False)
+        return StepOutcome(
+            states=np.empty(n, dtype=np.int64),
+            rewards=np.empty(n),
+            angle=np.empty(n),
+            velocity=np.empty(n),
+            at_target=np.zeros(n, dtype=bool) if has_target else None,
+            terminal=np.zeros(n, dtype=bool) if terminates else None,
         )
 
     def close(self) -> None:
@@ -175,8 +183,33 @@ class LockstepEngine:
         initial positions); return the discrete states."""
         self.state[...] = 0.0
         self.step_count = 0
+        self.steps[...] = 0
         self.domain.reset(self.state, self.outcome, initial)
+        if self.outcome.terminal is not None:
+            self.outcome.terminal[...] = False
         return self.outcome.states.copy()
+
+    def reset_trials(self, mask: np.ndarray, initial=None) -> None:
+        """Put the trials where ``mask`` (bool [n_trials]) is True in the domain's initial
+        state (``initial``: the domain's initial data of exactly those trials, in order, or
+        None); refill their rows of ``outcome`` and leave the other trials untouched.
+
+        The domain resets a state array of just those rows (and a StepOutcome of their
+        size), which are then put in place: a reset trial goes on bitwise as after a full
+        ``reset`` with the same initial data.
+        """
+        rows = np.flatnonzero(mask)
+        state = np.zeros((len(rows), self.state.shape[1]))
+        out = self._new_outcome(len(rows))
+        self.domain.reset(state, out, initial)
+        self.state[rows] = state
+        for name in ("states", "rewards", "angle", "velocity", "at_target", "terminal"):
+            target = getattr(self.outcome, name)
+            if target is not None:
+                target[rows] = getattr(out, name)
+        if self.outcome.terminal is not None:
+            self.outcome.terminal[rows] = False
+        self.steps[rows] = 0
 
     def step(self, actions: np.ndarray) -> StepOutcome:
         """Apply ``actions`` (int [n_trials]) for one control period; return the outcome."""
@@ -196,6 +229,7 @@ class LockstepEngine:
         )
         np.copyto(self.state, self._trajectory[:, -1, :])
         self.step_count += 1
+        self.steps += 1
         self._check(self.state)
         self.domain.observe(self.state, actions, self.outcome)
         return self.outcome
@@ -206,11 +240,12 @@ class LockstepEngine:
         np.isfinite(state, out=self._finite)
         ok = self._finite.all(axis=1)
         ok &= np.abs(state[:, 1:]).max(axis=1) < MAX_ABS_STATE
-        expected_time = self.step_count * self.control_period
+        expected_time = self.steps * self.control_period  # each trial's since its reset
         ok &= state[:, 0] > expected_time - 0.5 * self._timestep
         if not ok.all():
             trial = int(np.flatnonzero(~ok)[0])
-            raise SimulationDiverged(trial, self.step_count, f"(state {state[trial].tolist()})")
+            step = int(self.steps[trial])
+            raise SimulationDiverged(trial, step, f"(state {state[trial].tolist()})")
 
     def physics_state(self) -> np.ndarray:
         """Return a copy of the MuJoCo state rows (time, qpos, qvel) of every trial."""

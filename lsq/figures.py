@@ -364,7 +364,7 @@ def stagnant_figure(curves: pd.DataFrame) -> plt.Figure:
 
 def giant_swing_figure(stats: dict[str, pd.DataFrame]) -> plt.Figure:
     """Return the sustained giant swing over learning: left, the fraction of trials whose
-    episode is a giant-swing episode (lsq.swing.metrics' flag), mean with 95% CI band;
+    episode is a giant-swing episode (lsq.metrics' flag), mean with 95% CI band;
     right, the ECDF across trials of the first giant-swing episode (censored trials
     beyond the last episode, so each curve ends at the fraction that ever got there)."""
     curves, per_trial = stats["curves"], stats["trials"]

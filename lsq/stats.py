@@ -147,7 +147,7 @@ def first_swing_episode(rows: pd.DataFrame) -> pd.Series:
 
 def first_success_episode(rows: pd.DataFrame) -> pd.Series:
     """Return per trial the first episode flagged ``success`` (the acrobot's tip held in
-    the target, lsq.swing.metrics), censored at one past the last episode like
+    the target, lsq.metrics), censored at one past the last episode like
     ``first_swing_episode``."""
     censored = int(rows["episode"].max()) + 1
     reached = rows[rows["success"].astype(bool)].groupby("trial")["episode"].min()
@@ -156,7 +156,7 @@ def first_success_episode(rows: pd.DataFrame) -> pd.Series:
 
 def first_giant_swing_episode(rows: pd.DataFrame) -> pd.Series:
     """Return per trial the first giant-swing episode (``giant_swing`` flag of
-    lsq.swing.metrics: sustained one-way rotation over the episode's last quarter),
+    lsq.metrics: sustained one-way rotation over the episode's last quarter),
     censored at one past the last episode like ``first_swing_episode``."""
     censored = int(rows["episode"].max()) + 1
     trials = np.sort(rows["trial"].unique())

@@ -13,9 +13,9 @@ from lsq import config as lsq_config
 from lsq.acrobot import AcrobotTaskConfig
 from lsq.acrobot.config import SCHEMAS
 from lsq.acrobot.discretise import angle_bin, discretise, n_states
+from lsq.metrics import EpisodeAccumulator
 from lsq.plan import Plan
 from lsq.seeding import trial_seeds
-from lsq.swing.metrics import EpisodeAccumulator
 from lsq.validation import ConfigError
 
 REPO = Path(__file__).resolve().parents[1]

@@ -4,11 +4,11 @@ import numpy as np
 import pandas as pd
 
 from lsq import stats
+from lsq.metrics import EpisodeAccumulator, giant_window_steps
 from lsq.seeding import trial_seeds
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.controller import PumpingController
 from lsq.swing.engine import LockstepEngine
-from lsq.swing.metrics import EpisodeAccumulator, giant_window_steps
 from lsq.td.config import QEpsilonGreedyConfig
 from lsq.td.learn import run_chunk
 

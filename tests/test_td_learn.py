@@ -115,7 +115,7 @@ def test_greedy_evaluation_runs_the_greedy_policy_without_learning(monkeypatch):
     # the evaluation.
     from lsq.td.agents import QEpsilonGreedy
 
-    monkeypatch.setattr(QEpsilonGreedy, "greedy", lambda self, s, u: np.zeros_like(s))
+    monkeypatch.setattr(QEpsilonGreedy, "greedy", lambda self, s, u, rows=None: np.zeros_like(s))
     updates = []
     real_update = QEpsilonGreedy.update
     monkeypatch.setattr(

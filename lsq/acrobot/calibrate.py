@@ -33,7 +33,7 @@ from lsq.acrobot.controller import pump
 from lsq.acrobot.discretise import n_states
 from lsq.acrobot.domain import initial_positions
 from lsq.acrobot.engine import LockstepEngine
-from lsq.swing.metrics import EpisodeAccumulator
+from lsq.metrics import EpisodeAccumulator
 
 CALIBRATION_SEED = 20149001
 FINAL_FRACTION = 0.1  # the "end of learning", as lsq.stats: the last 10% of episodes

@@ -41,7 +41,7 @@ class AcrobotTaskConfig:
     # 3 control steps, not one grazing sample; the pumping controller's passes through the
     # top from hanging last 4 steps, and nothing here balances (docs/acrobot.md).
     success_time: float = 0.03
-    # The stagnant-loop detector (lsq.swing.metrics): its window and longest period, in
+    # The stagnant-loop detector (lsq.metrics): its window and longest period, in
     # control steps (6 s and 3 s: the acrobot swings with a period of about 2-3 s).
     loop_window: int = 600
     loop_max_period: int = 300

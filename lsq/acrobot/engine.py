@@ -33,11 +33,12 @@ class AcrobotDomain:
     """The acrobot for ``n_trials`` trials: model, controls, reward, discretiser, target."""
 
     has_target = True
+    terminates = False  # episodes end by the clock only (outcome.terminal is None)
     # The bounds of one step's reward (LS-Q and UCB-Q normalise Q by them, lsq.td.agents).
     reward_bounds = (0.0, 1.0)
     joints = JOINTS
     # What the learning loop (lsq.td.learn) writes: the giant swing's rotation counts and
-    # sustained-giant-swing flag mean nothing here; success (lsq.swing.metrics) replaces them.
+    # sustained-giant-swing flag mean nothing here; success (lsq.metrics) replaces them.
     dropped_columns = (
         "forward_rotations",
         "backward_rotations",

@@ -29,10 +29,10 @@ import mujoco
 import numpy as np
 
 from lsq import seeding
+from lsq.metrics import EpisodeAccumulator
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.controller import REFERENCE_TABLES, PumpingController
 from lsq.swing.engine import LockstepEngine, SimulationDiverged, build_model
-from lsq.swing.metrics import EpisodeAccumulator
 
 # Criterion 5's seed, not an experiment's.  The calibration search (lsq.swing.search) runs
 # SEARCH_SEED and, in its fifth pass, trials 0-49 of this one too (docs/giant_swing.md); the

@@ -28,8 +28,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from lsq.metrics import wrap_angle
 from lsq.swing.config import GiantSwingTaskConfig
-from lsq.swing.discretise import wrap_angle
 from lsq.swing.domain import posture_targets
 
 # (shoulder, hip) in degrees per quadrant index 2 * (velocity >= 0) + (angle >= 0).
@@ -83,8 +83,8 @@ def enumerate_quadrant_tables(cfg: GiantSwingTaskConfig, *, seconds: float = 30.
     """
     import itertools
 
+    from lsq.metrics import EpisodeAccumulator
     from lsq.swing.engine import LockstepEngine
-    from lsq.swing.metrics import EpisodeAccumulator
 
     steps = round(seconds / cfg.control_period)
     with LockstepEngine(cfg, 1) as probe:

@@ -78,11 +78,6 @@ def toe_angle_rate(qpos: np.ndarray, qvel: np.ndarray, lengths) -> np.ndarray:
     return toe_angle_and_rate(qpos, qvel, lengths)[1]
 
 
-def wrap_angle(angle):
-    """Return the angle wrapped onto [-pi, pi)."""
-    return np.mod(np.asarray(angle) + np.pi, 2 * np.pi) - np.pi
-
-
 def angle_bin(cfg: GiantSwingTaskConfig, bar_angle) -> np.ndarray:
     """Return the bar-angle bin in 0 .. bar_angle_bins - 1 of each (unwrapped) angle."""
     # The same float operations as Discretiser, so both give the same bin at bin edges.

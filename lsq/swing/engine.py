@@ -28,6 +28,7 @@ from lsq.engine import (  # noqa: F401  (the names this module has always export
     StepOutcome,
     state_offsets,
 )
+from lsq.metrics import giant_window_steps
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.discretise import Discretiser, n_actions, n_states, toe_angle_and_rate
 from lsq.swing.domain import (
@@ -37,7 +38,6 @@ from lsq.swing.domain import (
     initial_action,
     posture_targets,
 )
-from lsq.swing.metrics import giant_window_steps
 
 
 def build_model(cfg: GiantSwingTaskConfig) -> mujoco.MjModel:
@@ -54,10 +54,11 @@ class GiantSwingDomain:
     """
 
     has_target = False
+    terminates = False  # episodes end by the clock only (outcome.terminal is None)
     # The bounds of one step's reward (LS-Q and UCB-Q normalise Q by them, lsq.td.agents).
     reward_bounds = (0.0, 1.0)
     joints = JOINTS  # the hinges whose qpos/qvel a recorded trajectory holds
-    # What the learning loop (lsq.td.learn) writes: every metric of lsq.swing.metrics,
+    # What the learning loop (lsq.td.learn) writes: every metric of lsq.metrics,
     # and the greedy evaluation's columns with the metric each holds.
     dropped_columns: tuple[str, ...] = ()
     greedy_columns = {

@@ -42,10 +42,10 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from lsq import seeding
+from lsq.metrics import EpisodeAccumulator
 from lsq.swing import calibrate
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import LockstepEngine, SimulationDiverged
-from lsq.swing.metrics import EpisodeAccumulator
 
 # the 2.5, 5, 10, 20 ms and, because implicitfast diverges at 10 ms, 6.25 and 8.33
 # ms (16 and 12 substeps of the 0.1-s control period)

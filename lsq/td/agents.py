@@ -44,7 +44,7 @@ import numpy as np
 from lsq.ls import ls
 from lsq.td.config import QLearningConfig
 
-# Values closer than this are tied.  Q lies in [0, 1/(1-gamma)] and LS in [0, 1]; genuine
+# Values closer than this are tied.  Q lies in [Q_lo, Q_hi] (q_bounds) and LS in [0, 1]; genuine
 # differences there are many orders of magnitude larger than rounding errors (~1e-15).
 TIE_TOLERANCE = 1e-12
 # Steps of uniforms drawn per trial at a time; any value gives the same numbers.
@@ -81,21 +81,42 @@ def per_trial_configs(
 
 
 class UniformBlocks:
-    """Per-trial uniforms, ``per_step`` of them per step, drawn from each trial's stream."""
+    """Per-trial uniforms, ``per_step`` of them per step, drawn from each trial's stream.
+
+    Each trial advances on its own: ``next(rows)`` takes a step of the trials ``rows``
+    only, and a trial's block is refilled from its own Generator when it is used up, so a
+    trial's uniforms are the same sequence whichever steps the other trials take.
+    """
 
     def __init__(self, rngs: Sequence[np.random.Generator], per_step: int, block: int):
         self.rngs, self.per_step, self.block = list(rngs), per_step, block
-        self.buffer = np.empty((len(self.rngs), 0, per_step))
-        self.position = 0
+        self.buffer = np.empty((len(self.rngs), block, per_step))
+        self.position = np.full(len(self.rngs), block, dtype=np.int64)  # per trial
+        self.aligned = True  # every trial at the same position
 
-    def next(self) -> np.ndarray:
-        """Return the next step's uniforms, shape [trials, per_step]."""
-        if self.position == self.buffer.shape[1]:
-            # Row-major (step, k) blocks give the same sequence as scalar draws.
-            self.buffer = np.stack([rng.random((self.block, self.per_step)) for rng in self.rngs])
-            self.position = 0
-        u = self.buffer[:, self.position]
-        self.position += 1
+    def _refill(self, rows) -> None:
+        # Row-major (step, k) blocks give the same sequence as scalar draws.
+        for i in rows:
+            self.buffer[i] = self.rngs[i].random((self.block, self.per_step))
+        self.position[rows] = 0
+
+    def next(self, rows: np.ndarray | None = None) -> np.ndarray:
+        """Return the next step's uniforms of every trial, shape [trials, per_step], or of
+        the trials ``rows`` (int indices) only, shape [len(rows), per_step]."""
+        if rows is None and self.aligned:
+            position = int(self.position[0])
+            if position == self.block:
+                self.buffer = np.stack(
+                    [rng.random((self.block, self.per_step)) for rng in self.rngs]
+                )
+                self.position[...] = position = 0
+            self.position += 1
+            return self.buffer[:, position]
+        rows = np.arange(len(self.rngs)) if rows is None else np.asarray(rows)
+        self._refill(rows[self.position[rows] == self.block])
+        u = self.buffer[rows, self.position[rows]]
+        self.position[rows] += 1
+        self.aligned = bool((self.position == self.position[0]).all())
         return u
 
 
@@ -121,8 +142,25 @@ def untried_first(N_s: np.ndarray, index: np.ndarray, u: np.ndarray) -> np.ndarr
     return np.where(has_untried, choose_among(untried, u), argmax_random_tie(index, u))
 
 
+def subset(values: np.ndarray, rows: np.ndarray | None) -> np.ndarray:
+    """Return the per-trial ``values`` of the trials ``rows`` (None: every trial's, as is)."""
+    return values if rows is None else values[rows]
+
+
+def q_bounds(reward_bounds: tuple[float, float], gamma: np.ndarray) -> tuple:
+    """Return (Q_lo, Q_hi) [trials]: the bounds of a discounted return of any length >= 1
+    (an episode may end at any step) with each reward in ``reward_bounds``."""
+    r_min, r_max = reward_bounds
+    return np.minimum(r_min, r_min / (1 - gamma)), np.maximum(r_max, r_max / (1 - gamma))
+
+
 class QLearningAgent:
-    """Q-learning's tables and update; subclasses supply ``select``."""
+    """Q-learning's tables and update; subclasses supply ``select``.
+
+    ``act``, ``update`` and ``greedy`` (and the helpers below them) take ``rows``: the
+    trials (int indices) they act on, their arrays then of those trials in order; None
+    (every trial) is the fast path of a chunk whose trials are all in the same phase.
+    """
 
     uniforms_per_step = 1
 
@@ -146,8 +184,8 @@ class QLearningAgent:
         self.harmonic = self.cfg.alpha_schedule == "harmonic"
         self.Q = np.zeros((n_trials, n_states, n_actions))
         self.N = np.zeros((n_trials, n_states, n_actions))
-        # Bounds of Q implied by the rewards: sum_k gamma^k r for r constant at r_min / r_max.
-        self.Q_lo, self.Q_hi = r_min / (1 - self.gamma), r_max / (1 - self.gamma)
+        # Bounds of Q implied by the rewards (q_bounds): for rewards in [0, 1], [0, 1/(1-gamma)].
+        self.Q_lo, self.Q_hi = q_bounds(reward_bounds, self.gamma)
         self.trials = np.arange(n_trials)
         self.uniforms = UniformBlocks(rngs, self.uniforms_per_step, UNIFORM_BLOCK)
         self.normalize = getattr(self.cfg, "normalize", "global")
@@ -165,43 +203,61 @@ class QLearningAgent:
         """Return the number of actions."""
         return self.Q.shape[2]
 
-    def act(self, s: np.ndarray) -> np.ndarray:
-        """Return each trial's action in its state ``s`` [trials] (consumes its uniforms)."""
-        return self.select(s, self.uniforms.next())
+    def act(self, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Return each trial's action in its state ``s`` (consumes its uniforms)."""
+        return self.select(s, self.uniforms.next(rows), rows)
 
-    def select(self, s: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Return actions [trials] in states ``s`` given this step's uniforms ``u``."""
+    def select(self, s: np.ndarray, u: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Return actions in states ``s`` given this step's uniforms ``u``."""
         raise NotImplementedError
 
-    def greedy(self, s: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Return the actions [trials] of the policy without exploration: argmax Q[s],
-        ties broken by ``u`` [trials] (LS-Q and UCB-Q: their own deterministic rule)."""
-        return argmax_random_tie(self.Q[self.trials, s], u)
+    def greedy(self, s: np.ndarray, u: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Return the actions of the policy without exploration: argmax Q[s], ties broken
+        by ``u`` [trials] (LS-Q and UCB-Q: their own deterministic rule)."""
+        return argmax_random_tie(self.Q[subset(self.trials, rows), s], u)
 
-    def count(self, s: np.ndarray, a: np.ndarray) -> None:
+    def count(self, s: np.ndarray, a: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Count the visit of (s, a): N[s,a] += 1."""
-        self.N[self.trials, s, a] += 1
+        self.N[subset(self.trials, rows), s, a] += 1
 
-    def update(self, s: np.ndarray, a: np.ndarray, r: np.ndarray, s_next: np.ndarray) -> np.ndarray:
-        """Learn from one transition of every trial; return |delta Q[s,a]| [trials]."""
-        t, Q, N = self.trials, self.Q, self.N
-        self.count(s, a)
-        alpha = 1.0 / N[t, s, a] if self.harmonic else self.alpha
-        target = r + self.gamma * Q[t, s_next].max(axis=1)
-        self.observe_target(s, a, target)  # before Q[s, a] moves: TD errors need the old Q
+    def update(
+        self,
+        s: np.ndarray,
+        a: np.ndarray,
+        r: np.ndarray,
+        s_next: np.ndarray,
+        rows: np.ndarray | None = None,
+        terminal: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Learn from one transition of each trial; return |delta Q[s,a]|.
+
+        ``terminal`` (bool, or None: none is): the transition ended in a terminal state,
+        whose value is 0, so the target is r alone; elsewhere (a time-out included) it
+        bootstraps, r + gamma max_a' Q[s', a'].
+        """
+        t, Q, N = subset(self.trials, rows), self.Q, self.N
+        self.count(s, a, rows)
+        alpha = 1.0 / N[t, s, a] if self.harmonic else subset(self.alpha, rows)
+        future = Q[t, s_next].max(axis=1)
+        if terminal is not None:
+            future = np.where(terminal, 0.0, future)
+        target = r + subset(self.gamma, rows) * future
+        self.observe_target(s, a, target, rows)  # before Q[s, a] moves: TD errors need the old Q
         delta = alpha * (target - Q[t, s, a])
         Q[t, s, a] += delta
         if self.running:
             N_state = N[t, s].sum(axis=1)
-            step = 1.0 / N_state if self.harmonic else self.alpha
+            step = 1.0 / N_state if self.harmonic else subset(self.alpha, rows)
             self.V[t, s] += step * (target - self.V[t, s])
         return np.abs(delta)
 
-    def observe_target(self, s: np.ndarray, a: np.ndarray, target: np.ndarray) -> None:
+    def observe_target(self, s, a, target, rows: np.ndarray | None = None) -> None:
         """Hook for agents that keep statistics of TD targets (UCB-Q, LS-Q's counted
         tables), called after N[s,a] is counted and before Q[s,a] is updated."""
 
-    def aspiration_level(self, s: np.ndarray, Q_s: np.ndarray, N_s: np.ndarray) -> np.ndarray:
+    def aspiration_level(
+        self, s: np.ndarray, Q_s: np.ndarray, N_s: np.ndarray, rows: np.ndarray | None = None
+    ) -> np.ndarray:
         """Return each trial's aspiration level in state s, shape [trials, 1].
 
         visit_mean: sum_a N[s,a] Q[s,a] / sum_a N[s,a] (0 where the state is unvisited),
@@ -209,12 +265,14 @@ class QLearningAgent:
         V[s], the running average of the state's TD targets.
         """
         if self.running:
-            return self.V[self.trials, s][:, None]
+            return self.V[subset(self.trials, rows), s][:, None]
         visits = N_s.sum(axis=1, keepdims=True)
         weighted = (N_s * Q_s).sum(axis=1, keepdims=True)
         return np.divide(weighted, visits, out=np.zeros_like(visits), where=visits > 0)
 
-    def normalized(self, Q_s: np.ndarray, level: np.ndarray | None = None) -> np.ndarray:
+    def normalized(
+        self, Q_s: np.ndarray, level: np.ndarray | None = None, rows: np.ndarray | None = None
+    ) -> np.ndarray:
         """Return p [trials, actions] of the Q rows ``Q_s`` by the ``normalize`` option.
 
         global: p = clip((Q - Q_lo) / (Q_hi - Q_lo), 0, 1) with the reward-implied bounds;
@@ -222,7 +280,7 @@ class QLearningAgent:
         aspiration: p = clip(1/2 + (Q - level) / (Q_hi - Q_lo), 0, 1), the global width
         with LS's neutral point 1/2 at the aspiration ``level`` [trials, 1].
         """
-        Q_lo, Q_hi = self.Q_lo[:, None], self.Q_hi[:, None]
+        Q_lo, Q_hi = subset(self.Q_lo, rows)[:, None], subset(self.Q_hi, rows)[:, None]
         if self.normalize == "global":
             return np.clip((Q_s - Q_lo) / (Q_hi - Q_lo), 0.0, 1.0)
         if self.normalize == "aspiration":
@@ -235,10 +293,13 @@ class QLearningAgent:
         safe = np.where(span > 0, span, 1.0)
         return np.where(span > 0, (Q_s - lo) / safe, 0.5)
 
-    def p_of(self, s: np.ndarray, Q_s: np.ndarray, N_s: np.ndarray) -> np.ndarray:
+    def p_of(
+        self, s: np.ndarray, Q_s: np.ndarray, N_s: np.ndarray, rows: np.ndarray | None = None
+    ) -> np.ndarray:
         """Return p [trials, actions] in states ``s``, with the aspiration level if used."""
-        level = self.aspiration_level(s, Q_s, N_s) if self.normalize == "aspiration" else None
-        return self.normalized(Q_s, level)
+        aspiration = self.normalize == "aspiration"
+        level = self.aspiration_level(s, Q_s, N_s, rows) if aspiration else None
+        return self.normalized(Q_s, level, rows)
 
 
 class QEpsilonGreedy(QLearningAgent):
@@ -250,9 +311,9 @@ class QEpsilonGreedy(QLearningAgent):
         super().__init__(cfg, n_trials, n_states, n_actions, reward_bounds, rngs)
         self.epsilon = self.parameter("epsilon")
 
-    def select(self, s, u):
-        Q_s = self.Q[self.trials, s]
-        explore = u[:, 0] < self.epsilon
+    def select(self, s, u, rows=None):
+        Q_s = self.Q[subset(self.trials, rows), s]
+        explore = u[:, 0] < subset(self.epsilon, rows)
         random_action = np.minimum((u[:, 1] * self.n_actions).astype(np.int64), self.n_actions - 1)
         return np.where(explore, random_action, argmax_random_tie(Q_s, u[:, 1]))
 
@@ -264,16 +325,17 @@ class QSoftmax(QLearningAgent):
         super().__init__(cfg, n_trials, n_states, n_actions, reward_bounds, rngs)
         self.tau = self.parameter("tau")[:, None]
 
-    def select(self, s, u):
-        cumulative = np.cumsum(self.probabilities(self.Q[self.trials, s]), axis=1)
+    def select(self, s, u, rows=None):
+        Q_s = self.Q[subset(self.trials, rows), s]
+        cumulative = np.cumsum(self.probabilities(Q_s, rows), axis=1)
         # Inverse CDF: the first action whose cumulative probability exceeds u.
         a = np.argmax(cumulative > u[:, :1] * cumulative[:, -1:], axis=1)
         return np.minimum(a, self.n_actions - 1)
 
-    def probabilities(self, Q_s: np.ndarray) -> np.ndarray:
+    def probabilities(self, Q_s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
         """Return the Boltzmann probabilities [trials, actions] of the Q rows ``Q_s``."""
         # Subtracting the row maximum leaves the probabilities unchanged and keeps exp <= 1.
-        weights = np.exp((Q_s - Q_s.max(axis=1, keepdims=True)) / self.tau)
+        weights = np.exp((Q_s - Q_s.max(axis=1, keepdims=True)) / subset(self.tau, rows))
         return weights / weights.sum(axis=1, keepdims=True)
 
 
@@ -306,38 +368,39 @@ class LSQ(QLearningAgent):
         if self.softmax:
             self.tau = self.parameter("tau")[:, None]
 
-    def count(self, s, a):
-        t, N = self.trials, self.N
+    def count(self, s, a, rows=None):
+        t, N = subset(self.trials, rows), self.N
         if self.discounted:
             # Bounded by 1/alpha: old visits fade, so LS keeps exploring a changing task.
-            N[t, s, a] = (1 - self.alpha) * N[t, s, a] + 1
+            N[t, s, a] = (1 - subset(self.alpha, rows)) * N[t, s, a] + 1
         else:
             N[t, s, a] += 1
 
-    def observe_target(self, s, a, target):
+    def observe_target(self, s, a, target, rows=None):
         if not self.counted:
             return
-        t = self.trials
+        t = subset(self.trials, rows)
         if self.cfg.table == "td_sign":
             x = target - self.Q[t, s, a]
         else:
             x = target - self.Q[t, s].max(axis=1)
         win = win_weight(x)
-        keep = (1 - self.alpha) if self.discounted else 1.0
+        keep = (1 - subset(self.alpha, rows)) if self.discounted else 1.0
         self.W[t, s, a] = keep * self.W[t, s, a] + win
         self.L[t, s, a] = keep * self.L[t, s, a] + (1 - win)
 
-    def table(self, s: np.ndarray, Q_s: np.ndarray, N_s: np.ndarray):
+    def table(self, s: np.ndarray, Q_s: np.ndarray, N_s: np.ndarray, rows=None):
         """Return the target's (a, b) [trials, actions] of every action in states ``s``."""
         if self.counted:
-            return self.W[self.trials, s], self.L[self.trials, s]
-        p = self.p_of(s, Q_s, N_s)
+            t = subset(self.trials, rows)
+            return self.W[t, s], self.L[t, s]
+        p = self.p_of(s, Q_s, N_s, rows)
         return N_s * p, N_s * (1 - p)  # weighted "wins" and "losses" of action i
 
-    def index(self, Q_s: np.ndarray, N_s: np.ndarray, level: np.ndarray | None = None):
+    def index(self, Q_s: np.ndarray, N_s: np.ndarray, level: np.ndarray | None = None, rows=None):
         """Return LS of every action [trials, actions] with table=values; nan where a row
         has N = 0 (``level``: the aspiration level [trials, 1], for normalize=aspiration)."""
-        p = self.normalized(Q_s, level)
+        p = self.normalized(Q_s, level, rows)
         return self.ls_of(N_s * p, N_s * (1 - p))
 
     @staticmethod
@@ -348,26 +411,27 @@ class LSQ(QLearningAgent):
         with np.errstate(invalid="ignore", divide="ignore"):
             return ls(a, b, c, d)
 
-    def state_index(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def state_index(self, s: np.ndarray, rows=None) -> tuple[np.ndarray, np.ndarray]:
         """Return (LS [trials, actions], N [trials, actions]) in states ``s``."""
-        Q_s, N_s = self.Q[self.trials, s], self.N[self.trials, s]
-        return self.ls_of(*self.table(s, Q_s, N_s)), N_s
+        t = subset(self.trials, rows)
+        Q_s, N_s = self.Q[t, s], self.N[t, s]
+        return self.ls_of(*self.table(s, Q_s, N_s, rows)), N_s
 
-    def select(self, s, u):
+    def select(self, s, u, rows=None):
         if not self.softmax:
-            return self.greedy(s, u[:, 0])
-        index, N_s = self.state_index(s)
+            return self.greedy(s, u[:, 0], rows)
+        index, N_s = self.state_index(s, rows)
         untried = N_s == 0
         has_untried = untried.any(axis=1)
         index = np.where(has_untried[:, None], 0.0, index)  # nan there; not used
-        weights = np.exp((index - index.max(axis=1, keepdims=True)) / self.tau)
+        weights = np.exp((index - index.max(axis=1, keepdims=True)) / subset(self.tau, rows))
         cumulative = np.cumsum(weights, axis=1)
         sampled = np.argmax(cumulative > u[:, :1] * cumulative[:, -1:], axis=1)
         sampled = np.minimum(sampled, self.n_actions - 1)
         return np.where(has_untried, choose_among(untried, u[:, 0]), sampled)
 
-    def greedy(self, s, u):
-        index, N_s = self.state_index(s)
+    def greedy(self, s, u, rows=None):
+        index, N_s = self.state_index(s, rows)
         return untried_first(N_s, index, u)
 
 
@@ -382,33 +446,41 @@ class UCBQ(QLearningAgent):
         self.target_mean = np.zeros_like(self.Q)
         self.target_m2 = np.zeros_like(self.Q)
 
-    def observe_target(self, s, a, target):
-        t, n = self.trials, self.N[self.trials, s, a]
-        y = (target - self.Q_lo) / (self.Q_hi - self.Q_lo)
+    def observe_target(self, s, a, target, rows=None):
+        t = subset(self.trials, rows)
+        n = self.N[t, s, a]
+        Q_lo, Q_hi = subset(self.Q_lo, rows), subset(self.Q_hi, rows)
+        y = (target - Q_lo) / (Q_hi - Q_lo)
         deviation = y - self.target_mean[t, s, a]
         self.target_mean[t, s, a] += deviation / n
         self.target_m2[t, s, a] += deviation * (y - self.target_mean[t, s, a])
 
     def index(
-        self, Q_s: np.ndarray, N_s: np.ndarray, M2_s: np.ndarray, level: np.ndarray | None = None
+        self,
+        Q_s: np.ndarray,
+        N_s: np.ndarray,
+        M2_s: np.ndarray,
+        level: np.ndarray | None = None,
+        rows: np.ndarray | None = None,
     ) -> np.ndarray:
         """Return UCB1-Tuned's index [trials, actions]; nan/inf where a row has N = 0
         (``level``: the aspiration level [trials, 1], for normalize=aspiration)."""
-        p = self.normalized(Q_s, level)
+        p = self.normalized(Q_s, level, rows)
         n_i = N_s
         n = N_s.sum(axis=1, keepdims=True)
         with np.errstate(invalid="ignore", divide="ignore"):
             V = M2_s / n_i + np.sqrt(2 * np.log(n) / n_i)
             return p + np.sqrt(np.log(n) / n_i * np.minimum(0.25, V))
 
-    def select(self, s, u):
-        return self.greedy(s, u[:, 0])
+    def select(self, s, u, rows=None):
+        return self.greedy(s, u[:, 0], rows)
 
-    def greedy(self, s, u):
-        t = self.trials
+    def greedy(self, s, u, rows=None):
+        t = subset(self.trials, rows)
         Q_s, N_s = self.Q[t, s], self.N[t, s]
-        level = self.aspiration_level(s, Q_s, N_s) if self.normalize == "aspiration" else None
-        index = self.index(Q_s, N_s, self.target_m2[t, s], level)
+        aspiration = self.normalize == "aspiration"
+        level = self.aspiration_level(s, Q_s, N_s, rows) if aspiration else None
+        index = self.index(Q_s, N_s, self.target_m2[t, s], level, rows)
         return untried_first(N_s, index, u)
 
 

@@ -44,16 +44,13 @@ import pandas as pd
 from tqdm import tqdm
 
 from lsq.engine import LockstepEngine, SimulationDiverged, open_engine, state_offsets
+from lsq.metrics import EpisodeAccumulator, EpisodeMetrics
 from lsq.seeding import AGENT, EVALUATION, INITIAL, TASK, stream
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import GiantSwingDomain
-from lsq.swing.metrics import EpisodeAccumulator, EpisodeMetrics
-from lsq.td.agents import UNIFORM_BLOCK, QLearningAgent, UniformBlocks, make_agent, shared_options
+from lsq.td.agents import UNIFORM_BLOCK, UniformBlocks, make_agent, shared_options
 from lsq.td.config import QLearningConfig
 
-# The engine clips every reward to [0, 1] (GIANT_SWING.md); LS-Q and UCB-Q normalise Q by
-# these bounds divided by (1 - gamma).
-REWARD_BOUNDS = (0.0, 1.0)
 # The giant swing's greedy evaluation columns and the episode metric each holds (NaN: not
 # evaluated); each domain has its own (``greedy_columns``).
 GREEDY_COLUMNS = GiantSwingDomain.greedy_columns
@@ -120,22 +117,27 @@ def simulate(
     progress: bool = False,
     record_trials: Sequence[int] = (),
     record_episodes: Sequence[int] = (),
+    engine: LockstepEngine | None = None,
 ) -> ChunkResult:
     """Return the per-episode table and, for ``record_trials`` (global ids) x
     ``record_episodes`` (0-based), their step-by-step trajectories.
 
     ``task``: a lockstep domain's task config (``lsq.engine.DOMAINS``).
     ``agent``: one config for every trial, or one per trial (see ``lsq.td.agents``).
-    The table holds each trial's episodes in turn, trials in the order of ``trial_ids``
-    (which may repeat when chunks are stacked).  Table columns: trial, episode (0-based),
-    random (a random-action episode), reward (total in the episode), q_change (mean
-    |delta Q[s,a]| per step), and the episode metrics of ``lsq.swing.metrics`` (defined
-    there): rotations (= forward_rotations + backward_rotations), max_amplitude (rad, in
-    [0, pi]), first_swing_step (-1 if none), stagnant, giant_swing (a sustained one-way giant swing
-    over the last quarter of the episode), loop_period, loop_match, less the domain's
-    ``dropped_columns`` and plus its target metrics (the acrobot: success,
-    longest_at_target, first_target_step); then the domain's ``greedy_columns`` (float,
-    NaN where there was none; the giant swing's are ``GREEDY_COLUMNS``).
+    ``engine``: an open engine of ``len(seeds)`` trials to run instead of
+    ``open_engine(task, ...)`` (closed at the end).
+    The table holds each trial's ``task.episodes`` episodes in turn, trials in the order of
+    ``trial_ids`` (which may repeat when chunks are stacked).  Table columns: trial,
+    episode (0-based), random (a random-action episode), steps (only for a domain whose
+    episodes end early, ``terminates``: the episode's length), reward (total in the
+    episode), q_change (mean |delta Q[s,a]| per step), and the episode metrics of
+    ``lsq.metrics`` (defined there): rotations (= forward_rotations +
+    backward_rotations), max_amplitude (rad, in [0, pi]), first_swing_step (-1 if none),
+    stagnant, giant_swing (a sustained one-way giant swing over the last quarter of the
+    episode), loop_period, loop_match, less the domain's ``dropped_columns`` and plus its
+    target metrics (the acrobot: success, longest_at_target, first_target_step); then the
+    domain's ``greedy_columns`` (float, NaN where there was none; the giant swing's are
+    ``GREEDY_COLUMNS``).
     Trajectory columns: trial, episode, step (0 is the reset state, action -1), time,
     state, action (the one that led to this row), reward, bar_angle, bar_velocity (the
     domain's metric angle and its rate), qpos_<joint>, qvel_<joint>.
@@ -147,105 +149,239 @@ def simulate(
     unknown = sorted(set(record_trials) - set(trial_ids))
     if unknown:
         raise ValueError(f"record_trials {unknown} are not in this chunk's trials")
-    n_trials, steps = len(seeds), task.episode_steps
-    protocol_rngs = [stream(seq, TASK) for seq in seeds]
-    agent_rngs = [stream(seq, AGENT) for seq in seeds]
-    initial_rngs = [stream(seq, INITIAL) for seq in seeds]
-    ties = UniformBlocks([stream(seq, EVALUATION) for seq in seeds], 1, UNIFORM_BLOCK)
     recorder = TrajectoryRecorder(
         [trial_ids.index(t) for t in record_trials], trial_ids, set(record_episodes)
     )
-    rows = []
-    with open_engine(task, n_trials, threads=threads) as engine:
-        domain = engine.domain
-        policy = make_agent(
-            agent, n_trials, engine.n_states, engine.n_actions, REWARD_BOUNDS, agent_rngs
-        )
-        metrics = EpisodeAccumulator(n_trials, engine.n_actions, **domain.metric_options())
-        bar = tqdm(range(task.episodes), disable=not progress, file=sys.stderr, unit="episode")
-        for episode in bar:
-            random_episode = episode < task.random_episodes
-            if random_episode:
-                random_actions = np.stack(
-                    [rng.integers(engine.n_actions, size=steps) for rng in protocol_rngs]
-                )
-            s = engine.reset(domain.draw_initial(initial_rngs))
-            metrics.reset(engine.outcome.angle)
-            recorder.start(engine, episode, s)
-            for step in range(steps):
-                a = random_actions[:, step] if random_episode else policy.act(s)
-                try:
-                    outcome = engine.step(a)
-                except SimulationDiverged as error:
-                    raise diverged(error, seeds, trial_ids, f"episode {episode}") from error
-                s_next = outcome.states.copy()
-                q_change = policy.update(s, a, outcome.rewards, s_next)
-                metrics.update(s, a, outcome.rewards, outcome.angle, q_change, outcome.at_target)
-                recorder.observe(engine, step + 1, s_next, a, outcome)
-                s = s_next
-            row = episode_row(
-                metrics.result(), trial_ids, episode, random_episode, domain.dropped_columns
-            )
-            greedy = None
-            if task.evaluated_after(episode):
-                try:
-                    greedy = evaluate(engine, policy, metrics, ties)
-                except SimulationDiverged as error:
-                    where = f"the greedy evaluation after episode {episode}"
-                    raise diverged(error, seeds, trial_ids, where) from error
-            rows.append({**row, **greedy_columns(greedy, n_trials, domain.greedy_columns)})
+    if engine is None:
+        engine = open_engine(task, len(seeds), threads=threads)
+    with engine:
+        run = Lockstep(task, agent, seeds, trial_ids, engine, recorder)
+        bar = tqdm(total=task.episodes, disable=not progress, file=sys.stderr, unit="episode")
+        run.start_episodes(np.ones(run.n_trials, dtype=bool))
+        while run.step():
+            bar.update(int(run.episode.min()) - bar.n)
+        bar.update(task.episodes - bar.n)
         bar.close()
-    episodes = pd.concat([pd.DataFrame(r) for r in rows], ignore_index=True)
-    # Rows come episode by episode; reorder them trial by trial (by position, not id).
-    by_trial = np.arange(len(episodes)).reshape(task.episodes, n_trials).T.ravel()
-    episodes = episodes.iloc[by_trial].reset_index(drop=True)
-    return ChunkResult(episodes, recorder.table())
+    return ChunkResult(run.table(), recorder.table())
 
 
-def evaluate(
-    engine: LockstepEngine,
-    policy: QLearningAgent,
-    metrics: EpisodeAccumulator,
-    ties: UniformBlocks,
-) -> EpisodeMetrics:
-    """Return the metrics of one greedy episode from the domain's default start (hanging
-    still): ``policy.greedy``'s actions (ties broken by ``ties``), nothing learned."""
-    s = engine.reset()
-    metrics.reset(engine.outcome.angle)
-    for _ in range(engine.cfg.episode_steps):
-        a = policy.greedy(s, ties.next()[:, 0])
-        outcome = engine.step(a)
-        metrics.update(s, a, outcome.rewards, outcome.angle, at_target=outcome.at_target)
-        s = outcome.states.copy()
-    return metrics.result()
+# What a trial is doing (Lockstep.phase).
+LEARNING, EVALUATING, FINISHED = 0, 1, 2
 
 
-def greedy_columns(
-    greedy: EpisodeMetrics | None, n_trials: int, columns: dict[str, str] = GREEDY_COLUMNS
-) -> dict[str, np.ndarray]:
-    """Return the ``greedy_*`` columns (name -> metric) of one episode's rows (NaN if not
-    evaluated)."""
-    if greedy is None:
-        return {name: np.full(n_trials, np.nan) for name in columns}
-    values = greedy.as_dict()
+class Lockstep:
+    """The protocol of every trial of a chunk, each in its own episode (module docstring).
+
+    Per trial: its ``episode`` (the one it learns in, or the one its greedy evaluation
+    follows; ``task.episodes`` once finished), its ``phase`` and its step ``t`` in the
+    current episode.  ``step()`` advances every trial one control step and starts the
+    next phase of those whose episode ended; while every trial is in the same phase the
+    agent, the uniforms and the metrics work on whole rows (``rows=None``).
+    """
+
+    def __init__(self, task, agent, seeds, trial_ids, engine: LockstepEngine, recorder):
+        self.task, self.engine, self.recorder = task, engine, recorder
+        self.seeds, self.trial_ids = seeds, trial_ids
+        n = self.n_trials = len(seeds)
+        if engine.n_trials != n:
+            raise ValueError(f"the engine has {engine.n_trials} trials, the chunk {n}")
+        self.domain = engine.domain
+        self.terminates = getattr(self.domain, "terminates", False)
+        self.protocol_rngs = [stream(seq, TASK) for seq in seeds]
+        self.initial_rngs = [stream(seq, INITIAL) for seq in seeds]
+        self.ties = UniformBlocks([stream(seq, EVALUATION) for seq in seeds], 1, UNIFORM_BLOCK)
+        self.policy = make_agent(
+            agent, n, engine.n_states, engine.n_actions, self.domain.reward_bounds,
+            [stream(seq, AGENT) for seq in seeds],
+        )  # fmt: skip
+        self.metrics = EpisodeAccumulator(n, engine.n_actions, **self.domain.metric_options())
+        self.episode = np.zeros(n, dtype=np.int64)
+        self.phase = np.full(n, LEARNING, dtype=np.int8)
+        self.t = np.zeros(n, dtype=np.int64)
+        self.random = np.zeros(n, dtype=bool)  # the learning episode is a random one
+        self.random_actions = np.zeros((n, task.episode_steps), dtype=np.int64)
+        self.s = np.zeros(n, dtype=np.int64)
+        self.rows = np.arange(n)
+        # The table's columns, row trial * episodes + episode (allocated at the first write).
+        self.columns: dict[str, np.ndarray] = {}
+        size = n * task.episodes
+        self.greedy = {name: np.full(size, np.nan) for name in self.domain.greedy_columns}
+
+    def start_episodes(self, mask: np.ndarray) -> None:
+        """Start the learning episode ``self.episode`` of the trials ``mask``: its random
+        actions (if a random one) from the TASK stream, its start from the INITIAL one."""
+        rows = self.rows[mask]
+        self.random[rows] = self.episode[rows] < self.task.random_episodes
+        for i in rows[self.random[rows]]:
+            self.random_actions[i] = self.protocol_rngs[i].integers(
+                self.engine.n_actions, size=self.task.episode_steps
+            )
+        initial = self.domain.draw_initial([self.initial_rngs[i] for i in rows])
+        self.reset(mask, initial)
+        self.phase[rows] = LEARNING
+        self.recorder.start(self.engine, rows, self.episode, self.s)
+
+    def start_evaluations(self, mask: np.ndarray) -> None:
+        """Start the greedy evaluation of the trials ``mask``, from the default start."""
+        self.reset(mask, None)
+        self.phase[mask] = EVALUATING
+
+    def reset(self, mask: np.ndarray, initial) -> None:
+        """Put the trials ``mask`` at their start (all at once: ``engine.reset``)."""
+        engine, outcome = self.engine, self.engine.outcome
+        if mask.all():
+            self.s = engine.reset(initial)
+            self.metrics.reset(outcome.angle)
+        else:
+            engine.reset_trials(mask, initial)
+            self.s[mask] = outcome.states[mask]
+            self.metrics.reset(outcome.angle[mask], mask)
+        self.t[mask] = 0
+
+    def step(self) -> bool:
+        """Take one control step of every trial; return whether any trial is unfinished."""
+        learning, evaluating = self.phase == LEARNING, self.phase == EVALUATING
+        active = learning | evaluating
+        s, a = self.s, np.zeros(self.n_trials, dtype=np.int64)  # finished trials: action 0
+        drawn = learning & self.random
+        if drawn.any():
+            a[drawn] = self.random_actions[drawn, self.t[drawn]]
+        choosing = learning & ~self.random
+        if choosing.any():
+            rows = subset_rows(choosing)
+            a[choosing] = self.policy.act(pick(s, rows), rows)
+        if evaluating.any():
+            rows = subset_rows(evaluating)
+            u = self.ties.next(rows)[:, 0]
+            a[evaluating] = self.policy.greedy(pick(s, rows), u, rows)
+        try:
+            outcome = self.engine.step(a)
+        except SimulationDiverged as error:
+            raise self.diverged(error) from error
+        s_next = outcome.states.copy()
+        terminal = outcome.terminal
+        q_change = None
+        if learning.any():
+            rows = subset_rows(learning)
+            q_change = self.policy.update(
+                pick(s, rows), pick(a, rows), pick(outcome.rewards, rows),
+                pick(s_next, rows), rows, None if terminal is None else pick(terminal, rows),
+            )  # fmt: skip
+            if rows is not None:  # the metrics take the active trials' (0: greedy ones)
+                q_change, learned = np.zeros(self.n_trials), q_change
+                q_change[rows] = learned
+        self._observe(active, s, a, outcome, q_change)
+        self.s = s_next
+        self.t[active] += 1
+        self.recorder.observe(self.engine, self.t, s_next, a, outcome)
+        ended = active & (self.t == self.task.episode_steps)
+        if terminal is not None:
+            ended |= active & terminal
+        if ended.any():
+            self.end(ended & learning, ended & evaluating)
+        return bool((self.phase != FINISHED).any())
+
+    def _observe(self, active, s, a, outcome, q_change) -> None:
+        """Record the step in the episode metrics of the ``active`` trials."""
+        rows = subset_rows(active)
+        at_target = None if outcome.at_target is None else pick(outcome.at_target, rows)
+        self.metrics.update(
+            pick(s, rows), pick(a, rows), pick(outcome.rewards, rows),
+            pick(outcome.angle, rows), None if q_change is None else pick(q_change, rows),
+            at_target, rows,
+        )  # fmt: skip
+
+    def end(self, learned: np.ndarray, evaluated: np.ndarray) -> None:
+        """Close the episodes that ended: the learning ones' rows (then their greedy
+        evaluation or next episode), the greedy ones' columns (then the next episode)."""
+        following = np.zeros(self.n_trials, dtype=bool)
+        if learned.any():
+            rows = self.rows[learned]
+            self.write_row(rows, self.metrics.result(rows))
+            self.recorder.end(rows)
+            evaluate = np.array([self.task.evaluated_after(int(e)) for e in self.episode[rows]])
+            to_evaluate = np.zeros(self.n_trials, dtype=bool)
+            to_evaluate[rows[evaluate]] = True
+            if to_evaluate.any():
+                self.start_evaluations(to_evaluate)
+            following[rows[~evaluate]] = True
+        if evaluated.any():
+            rows = self.rows[evaluated]
+            values = greedy_values(self.metrics.result(rows), self.domain.greedy_columns)
+            at = rows * self.task.episodes + self.episode[rows]
+            for name, column in values.items():
+                self.greedy[name][at] = column
+            following[rows] = True
+        if following.any():
+            self.episode[following] += 1
+            done = following & (self.episode >= self.task.episodes)
+            self.phase[done] = FINISHED
+            if (following & ~done).any():
+                self.start_episodes(following & ~done)
+
+    def write_row(self, rows: np.ndarray, metrics: EpisodeMetrics) -> None:
+        """Write the table rows of the learning episodes of ``rows`` that just ended."""
+        trial_ids = [self.trial_ids[i] for i in rows]
+        columns = episode_row(
+            metrics, trial_ids, self.episode[rows], self.random[rows],
+            self.domain.dropped_columns, self.terminates,
+        )  # fmt: skip
+        at = rows * self.task.episodes + self.episode[rows]
+        for name, values in columns.items():
+            if name not in self.columns:
+                self.columns[name] = np.zeros(self.n_trials * self.task.episodes, values.dtype)
+            self.columns[name][at] = values
+
+    def table(self) -> pd.DataFrame:
+        """Return the per-episode table, each trial's episodes in turn."""
+        return pd.DataFrame({**self.columns, **self.greedy})
+
+    def diverged(self, error: SimulationDiverged) -> SimulationDiverged:
+        """Return the engine's error re-addressed to the trial's id, seed and episode."""
+        episode = int(self.episode[error.trial])
+        if self.phase[error.trial] == EVALUATING:
+            where = f"the greedy evaluation after episode {episode}"
+        else:
+            where = f"episode {episode}"
+        return diverged(error, self.seeds, self.trial_ids, where)
+
+
+def subset_rows(mask: np.ndarray) -> np.ndarray | None:
+    """Return the trial indices of ``mask``, or None if it holds every trial (whole rows)."""
+    return None if mask.all() else np.flatnonzero(mask)
+
+
+def pick(values: np.ndarray, rows: np.ndarray | None) -> np.ndarray:
+    """Return ``values`` of the trials ``rows`` (None: all of them, as is)."""
+    return values if rows is None else values[rows]
+
+
+def greedy_values(greedy: EpisodeMetrics, columns: dict[str, str]) -> dict[str, np.ndarray]:
+    """Return the ``greedy_*`` columns (name -> metric, ``steps`` included) of the greedy
+    episodes ``greedy``, as floats."""
+    values = {**greedy.as_dict(), "steps": greedy.steps}
     return {name: values[metric].astype(np.float64) for name, metric in columns.items()}
 
 
 def episode_row(
     metrics: EpisodeMetrics,
     trial_ids: list[int],
-    episode: int,
-    random_episode: bool,
+    episode: np.ndarray | int,
+    random_episode: np.ndarray | bool,
     dropped: tuple[str, ...] = (),
+    steps: bool = False,
 ) -> dict[str, np.ndarray]:
-    """Return one episode's columns: reward is the total, q_change the mean |delta Q|;
-    the metrics in ``dropped`` (the domain's meaningless ones) are left out."""
+    """Return the columns of one episode of each trial of ``trial_ids``: reward is the
+    total, q_change the mean |delta Q| per step, ``steps`` (if asked) the episode's
+    length; the metrics in ``dropped`` (the domain's meaningless ones) are left out."""
     columns = {k: v for k, v in metrics.as_dict().items() if k not in dropped}
     n_trials = len(trial_ids)
+    length = {"steps": metrics.steps.astype(np.int64)} if steps else {}
     return {
         "trial": np.asarray(trial_ids, dtype=np.int64),
-        "episode": np.full(n_trials, episode, dtype=np.int64),
-        "random": np.full(n_trials, random_episode),
+        "episode": np.broadcast_to(np.asarray(episode, dtype=np.int64), (n_trials,)),
+        "random": np.broadcast_to(np.asarray(random_episode, dtype=bool), (n_trials,)),
+        **length,
         "reward": columns.pop("total_reward"),
         "q_change": columns.pop("q_change") / metrics.steps,
         **columns,
@@ -278,46 +414,53 @@ class TrajectoryRecorder:
         self.local_trials = np.asarray(local_trials, dtype=np.int64)
         self.trial_ids = np.asarray(trial_ids, dtype=np.int64)
         self.episodes = episodes
-        self.active = False
+        self.recording: dict[int, tuple[int, list[dict]]] = {}  # trial -> (episode, rows)
         self.frames: list[pd.DataFrame] = []
 
-    def start(self, engine: LockstepEngine, episode: int, states: np.ndarray) -> None:
-        """Begin an episode; record its initial state (step 0, action -1) if it is chosen."""
-        self.active = len(self.local_trials) > 0 and episode in self.episodes
-        if not self.active:
+    def start(self, engine: LockstepEngine, rows, episodes, states: np.ndarray) -> None:
+        """Begin the episodes ``episodes[i]`` of the trials ``rows``; record the initial
+        state (step 0, action -1) of those chosen."""
+        chosen = [
+            int(i) for i in np.intersect1d(self.local_trials, rows) if episodes[i] in self.episodes
+        ]
+        if not chosen:
             return
-        self.episode = episode
         offsets = state_offsets(engine.model)
         model, joints = engine.model, engine.domain.joints
         self.columns = {
             **{f"qpos_{j}": offsets["qpos"] + int(model.joint(j).qposadr[0]) for j in joints},
             **{f"qvel_{j}": offsets["qvel"] + int(model.joint(j).dofadr[0]) for j in joints},
         }
-        self.buffer: list[dict] = []
         zeros = np.zeros(engine.n_trials)
-        actions = np.full(engine.n_trials, -1)
-        self._append(engine, 0, states, actions, zeros, zeros, zeros)
+        steps, actions = np.zeros(engine.n_trials, dtype=np.int64), np.full(engine.n_trials, -1)
+        for i in chosen:
+            self.recording[i] = (int(episodes[i]), [])
+        self._append(engine, chosen, steps, states, actions, zeros, zeros, zeros)
 
-    def observe(self, engine, step: int, states, actions, outcome) -> None:
-        """Record the state reached at ``step`` by ``actions`` (if this episode is chosen)."""
-        if self.active:
+    def observe(self, engine, steps: np.ndarray, states, actions, outcome) -> None:
+        """Record the state each recorded trial reached at its step ``steps[i]``."""
+        if self.recording:
             self._append(
-                engine, step, states, actions, outcome.rewards, outcome.bar_angle,
-                outcome.bar_velocity,
+                engine, list(self.recording), steps, states, actions, outcome.rewards,
+                outcome.bar_angle, outcome.bar_velocity,
             )  # fmt: skip
-            if step == engine.cfg.episode_steps:
-                self.frames.append(pd.DataFrame(self.buffer))
-                self.active = False
 
-    def _append(self, engine, step, states, actions, rewards, bar_angle, bar_velocity) -> None:
+    def end(self, rows) -> None:
+        """Close the recorded episodes of the trials ``rows`` (their episodes ended)."""
+        for i in rows:
+            if int(i) in self.recording:
+                self.frames.append(pd.DataFrame(self.recording.pop(int(i))[1]))
+
+    def _append(self, engine, trials, steps, states, actions, rewards, bar_angle, bar_velocity):
         physics = engine.state
-        for i in self.local_trials:
-            self.buffer.append(
+        for i in trials:
+            episode, buffer = self.recording[i]
+            buffer.append(
                 {
                     "trial": int(self.trial_ids[i]),
-                    "episode": self.episode,
-                    "step": step,
-                    "time": step * engine.cfg.control_period,
+                    "episode": episode,
+                    "step": int(steps[i]),
+                    "time": int(steps[i]) * engine.cfg.control_period,
                     "state": int(states[i]),
                     "action": int(actions[i]),
                     "reward": float(rewards[i]),

@@ -1,6 +1,11 @@
-"""Per-trial, per-episode metrics of the giant swing, vectorised over trials.
+"""Per-trial, per-episode metrics of every lockstep domain, vectorised over trials.
 
-Definitions (angles are the unwrapped bar angle, 0 hanging straight down):
+The giant swing's loop, rotation and amplitude metrics, and the target metrics of a
+domain with a goal; each domain says which of them it keeps (``lsq.td.learn``).  The
+module knows no domain: it reads the domain's metric angle (``StepOutcome.angle``).
+
+Definitions (angles are the unwrapped metric angle, the giant swing's bar angle, 0
+hanging straight down):
 
 - **Full rotation**: the robot goes from one bottom (an angle 2 pi k) over the top to the
   next bottom (2 pi (k + 1) forward or 2 pi (k - 1) backward).  Passing the top and
@@ -35,6 +40,8 @@ Definitions (angles are the unwrapped bar angle, 0 hanging straight down):
   never), and the episode is a **success** if ``longest_at_target >= success_steps``.  A
   window with a step at the target is not a stagnant loop (holding the goal is periodic
   too).  Without ``at_target`` these three are None and left out of ``as_dict``.
+- **Steps**: the episode's length (``EpisodeMetrics.steps``; a table column of domains
+  whose episodes end early).
 - **Total reward** and **Q change** (the sum over the episode of whatever per-step size
   of Q-value change the agent passes, e.g. |Delta Q[s, a]|) are plain sums.
 """
@@ -45,11 +52,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lsq.swing.discretise import wrap_angle
-
 TWO_PI = 2 * np.pi
 GIANT_SWING_WINDOW_S = 10.0  # s: a giant swing completes a rotation in every 10 s
 GIANT_SWING_FRACTION = 0.25  # of the episode's steps, at its end: where it is judged
+
+
+def wrap_angle(angle):
+    """Return the angle wrapped onto [-pi, pi)."""
+    return np.mod(np.asarray(angle) + np.pi, 2 * np.pi) - np.pi
 
 
 def giant_window_steps(control_period: float) -> int:
@@ -72,7 +82,7 @@ class EpisodeMetrics:
     loop_period: np.ndarray  # int, 0 if not periodic
     loop_match: np.ndarray  # float, best fraction of matching pairs over P
     q_change: np.ndarray  # float
-    steps: int
+    steps: np.ndarray  # int, the steps of the episode so far (its length at its end)
     success: np.ndarray | None = None  # bool, longest_at_target >= success_steps
     longest_at_target: np.ndarray | None = None  # int, longest run of steps at the target
     first_target_step: np.ndarray | None = None  # int, -1 if the target was never reached
@@ -100,7 +110,11 @@ class EpisodeAccumulator:
     ``states`` are the states the ``actions`` were chosen in, ``rewards``, ``bar_angle``
     (the domain's metric angle, unwrapped) and ``at_target`` (bool, with ``success_steps``)
     what followed; all [n_trials].  ``reset(bar_angle=0)`` starts an episode from the given
-    angle.  Cost per update is a few vector operations; memory is ``window`` x n_trials.
+    angle.  Trials may run episodes of their own lengths: ``reset``, ``update`` and
+    ``result`` take ``rows`` (indices or a bool mask) to act on those trials only, each
+    trial counting its own steps; a trial's metrics do not depend on the others'.  Cost
+    per update is a few vector operations (whole rows while every trial is at the same
+    step); memory is ``window`` x n_trials.
     """
 
     def __init__(
@@ -140,115 +154,168 @@ class EpisodeAccumulator:
         self._rotation_log = np.zeros((window, n_trials), dtype=np.int64)
         self.reset()
 
-    def reset(self, bar_angle: np.ndarray | float = 0.0) -> None:
-        """Start a new episode with the robot at ``bar_angle`` (default hanging still)."""
-        n = self.n_trials
-        angle = np.broadcast_to(np.asarray(bar_angle, dtype=float), (n,))
-        self._cell = np.floor(angle / TWO_PI).astype(np.int64)
-        self._last_bottom = np.round(angle / TWO_PI).astype(np.int64)
-        self._forward = np.zeros(n, dtype=np.int64)
-        self._backward = np.zeros(n, dtype=np.int64)
-        self._amplitude = np.abs(wrap_angle(angle)).astype(float)
-        self._first = np.full(n, -1, dtype=np.int64)
-        self._reward = np.zeros(n)
-        self._q_change = np.zeros(n)
-        self._rotations_before_window = np.zeros(n, dtype=np.int64)
-        self._run = np.zeros(n, dtype=np.int64)
-        self._longest = np.zeros(n, dtype=np.int64)
-        self._first_target = np.full(n, -1, dtype=np.int64)
-        self._last_target = np.full(n, -1, dtype=np.int64)
-        self._t = 0
+    def _rows(self, rows) -> np.ndarray:
+        """Return ``rows`` (indices or a bool mask [n_trials]) as trial indices."""
+        rows = np.asarray(rows)
+        return np.flatnonzero(rows) if rows.dtype == bool else rows.astype(np.int64)
 
-    def update(self, states, actions, rewards, bar_angle, q_change=None, at_target=None) -> None:
-        """Record one control step of every trial (see the class docstring)."""
+    def reset(self, bar_angle: np.ndarray | float = 0.0, rows=None) -> None:
+        """Start a new episode with the robot at ``bar_angle`` (default hanging still), of
+        every trial, or of the trials ``rows`` only (indices or a bool mask; ``bar_angle``
+        then of those trials, in order)."""
+        if rows is None:
+            n = self.n_trials
+            angle = np.broadcast_to(np.asarray(bar_angle, dtype=float), (n,))
+            self._cell = np.floor(angle / TWO_PI).astype(np.int64)
+            self._last_bottom = np.round(angle / TWO_PI).astype(np.int64)
+            self._forward = np.zeros(n, dtype=np.int64)
+            self._backward = np.zeros(n, dtype=np.int64)
+            self._amplitude = np.abs(wrap_angle(angle)).astype(float)
+            self._first = np.full(n, -1, dtype=np.int64)
+            self._reward = np.zeros(n)
+            self._q_change = np.zeros(n)
+            self._rotations_before_window = np.zeros(n, dtype=np.int64)
+            self._run = np.zeros(n, dtype=np.int64)
+            self._longest = np.zeros(n, dtype=np.int64)
+            self._first_target = np.full(n, -1, dtype=np.int64)
+            self._last_target = np.full(n, -1, dtype=np.int64)
+            self._t = np.zeros(n, dtype=np.int64)  # each trial's steps in its episode
+            self._aligned = True  # every trial at the same step: whole-row operations
+            return
+        rows = self._rows(rows)
+        angle = np.broadcast_to(np.asarray(bar_angle, dtype=float), rows.shape)
+        self._cell[rows] = np.floor(angle / TWO_PI).astype(np.int64)
+        self._last_bottom[rows] = np.round(angle / TWO_PI).astype(np.int64)
+        self._amplitude[rows] = np.abs(wrap_angle(angle))
+        for name in ("_forward", "_backward", "_reward", "_q_change",
+                     "_rotations_before_window", "_run", "_longest", "_t"):  # fmt: skip
+            getattr(self, name)[rows] = 0
+        for name in ("_first", "_first_target", "_last_target"):
+            getattr(self, name)[rows] = -1
+        self._aligned = bool((self._t == self._t[0]).all())
+
+    def update(
+        self, states, actions, rewards, bar_angle, q_change=None, at_target=None, rows=None
+    ) -> None:
+        """Record one control step of every trial, or of the trials ``rows`` only (indices
+        or a bool mask; the arrays then of those trials, in order; see the class docstring)."""
+        if rows is None and self._aligned:
+            ix, t = slice(None), int(self._t[0])  # one step for all: whole rows
+        else:
+            ix = np.arange(self.n_trials) if rows is None else self._rows(rows)
+            t = self._t[ix]
         if self.success_steps is not None:
             hit = np.asarray(at_target, dtype=bool)
-            self._run = np.where(hit, self._run + 1, 0)
-            np.maximum(self._longest, self._run, out=self._longest)
-            self._first_target[(self._first_target < 0) & hit] = self._t
-            self._last_target[hit] = self._t
+            run = np.where(hit, self._run[ix] + 1, 0)
+            self._run[ix] = run
+            self._longest[ix] = np.maximum(self._longest[ix], run)
+            first_target = self._first_target[ix]
+            self._first_target[ix] = np.where((first_target < 0) & hit, t, first_target)
+            self._last_target[ix] = np.where(hit, t, self._last_target[ix])
         cell = np.floor(np.asarray(bar_angle) / TWO_PI).astype(np.int64)
-        old = self._cell
+        old = self._cell[ix]
         up = cell > old
         down = cell < old
         if up.any() or down.any():
-            forward = np.where(up, cell - old - (self._last_bottom == old + 1), 0)
-            backward = np.where(down, old - cell - (self._last_bottom == old), 0)
-            self._forward += forward
-            self._backward += backward
-            self._last_bottom = np.where(up, cell, np.where(down, cell + 1, self._last_bottom))
-            new_swing = (self._first < 0) & ((forward + backward) > 0)
-            self._first[new_swing] = self._t
-        self._cell = cell
-        np.maximum(self._amplitude, np.abs(wrap_angle(bar_angle)), out=self._amplitude)
-        self._reward += rewards
+            last_bottom = self._last_bottom[ix]
+            forward = np.where(up, cell - old - (last_bottom == old + 1), 0)
+            backward = np.where(down, old - cell - (last_bottom == old), 0)
+            self._forward[ix] += forward
+            self._backward[ix] += backward
+            self._last_bottom[ix] = np.where(up, cell, np.where(down, cell + 1, last_bottom))
+            first = self._first[ix]
+            self._first[ix] = np.where((first < 0) & ((forward + backward) > 0), t, first)
+        self._cell[ix] = cell
+        self._amplitude[ix] = np.maximum(self._amplitude[ix], np.abs(wrap_angle(bar_angle)))
+        self._reward[ix] += rewards
         if q_change is not None:
-            self._q_change += q_change
-        slot = self._t % self.window
-        if self._t >= self.window:
-            self._rotations_before_window = self._rotation_log[slot].copy()
-        self._pairs[slot] = np.asarray(states, dtype=np.int64) * self.n_actions + actions
-        self._rotation_log[slot] = self._forward + self._backward
-        if self._t == self._log.shape[1]:
+            self._q_change[ix] += q_change
+        slot = t % self.window
+        before = self._rotations_before_window[ix]
+        self._rotations_before_window[ix] = np.where(
+            t >= self.window, self._rotation_log[slot, ix], before
+        )
+        self._pairs[slot, ix] = np.asarray(states, dtype=np.int64) * self.n_actions + actions
+        self._rotation_log[slot, ix] = self._forward[ix] + self._backward[ix]
+        if np.max(t) >= self._log.shape[1]:
             self._log = np.concatenate([self._log, np.zeros_like(self._log)], axis=1)
-        self._log[0, self._t] = self._forward
-        self._log[1, self._t] = self._backward
-        self._t += 1
+        self._log[0, t, ix] = self._forward[ix]
+        self._log[1, t, ix] = self._backward[ix]
+        self._t[ix] += 1
+        if rows is not None:
+            self._aligned = bool((self._t == self._t[0]).all())
 
-    def result(self) -> EpisodeMetrics:
-        """Return the metrics of the episode so far."""
-        n = self.n_trials
-        rotations = self._forward + self._backward
+    def result(self, rows=None) -> EpisodeMetrics:
+        """Return the metrics of the episode so far of every trial, or of the trials
+        ``rows`` only (indices or a bool mask; arrays in their order)."""
+        rows = np.arange(self.n_trials) if rows is None else self._rows(rows)
+        steps = self._t[rows]
+        parts = [self._result(rows[steps == t], int(t)) for t in np.unique(steps)]
+        if len(parts) == 1:
+            return parts[0]
+        # Trials at different steps: each group's metrics, put back in the order of rows.
+        order = np.argsort(np.concatenate([np.flatnonzero(steps == t) for t in np.unique(steps)]))
+        fields = {}
+        for name, first in parts[0].__dict__.items():
+            if first is not None:
+                fields[name] = np.concatenate([p.__dict__[name] for p in parts])[order]
+        return EpisodeMetrics(**fields)
+
+    def _result(self, cols: np.ndarray, steps: int) -> EpisodeMetrics:
+        """Return the metrics of the trials ``cols``, all ``steps`` steps into their episode."""
+        n = len(cols)
+        rotations = self._forward[cols] + self._backward[cols]
         period = np.zeros(n, dtype=np.int64)
         best = np.zeros(n)
         stagnant = np.zeros(n, dtype=bool)
-        if self._t >= self.window:
-            start = self._t % self.window
-            z = np.roll(self._pairs, -start, axis=0)  # oldest first
+        if steps >= self.window:
+            start = steps % self.window
+            z = np.roll(self._pairs[:, cols], -start, axis=0)  # oldest first
             for p in range(1, self.max_period + 1):
                 match = (z[p:] == z[:-p]).mean(axis=0)
                 np.maximum(best, match, out=best)
                 fresh = (period == 0) & (match >= self.min_match)
                 period[fresh] = p
-            rotated = rotations > self._rotations_before_window
+            rotated = rotations > self._rotations_before_window[cols]
             stagnant = (period > 0) & ~rotated
             if self.success_steps is not None:  # the target reached in the window
-                stagnant &= self._last_target < self._t - self.window
+                stagnant &= self._last_target[cols] < steps - self.window
         return EpisodeMetrics(
-            total_reward=self._reward.copy(),
-            forward_rotations=self._forward.copy(),
-            backward_rotations=self._backward.copy(),
+            total_reward=self._reward[cols],
+            forward_rotations=self._forward[cols],
+            backward_rotations=self._backward[cols],
             rotations=rotations,
-            max_amplitude=self._amplitude.copy(),
-            first_swing_step=self._first.copy(),
+            max_amplitude=self._amplitude[cols],
+            first_swing_step=self._first[cols],
             stagnant=stagnant,
-            giant_swing=self._giant_swing(),
+            giant_swing=self._giant_swing(cols, steps),
             loop_period=period,
             loop_match=best,
-            q_change=self._q_change.copy(),
-            steps=self._t,
-            **self._target_metrics(),
+            q_change=self._q_change[cols],
+            steps=np.full(n, steps, dtype=np.int64),
+            **self._target_metrics(cols),
         )
 
-    def _target_metrics(self) -> dict[str, np.ndarray]:
+    def _target_metrics(self, cols: np.ndarray) -> dict[str, np.ndarray]:
         """Return success, longest_at_target and first_target_step (empty without a target)."""
         if self.success_steps is None:
             return {}
         return {
-            "success": self._longest >= self.success_steps,
-            "longest_at_target": self._longest.copy(),
-            "first_target_step": self._first_target.copy(),
+            "success": self._longest[cols] >= self.success_steps,
+            "longest_at_target": self._longest[cols],
+            "first_target_step": self._first_target[cols],
         }
 
-    def _giant_swing(self) -> np.ndarray:
-        """Return the giant-swing flag of the episode so far (module docstring)."""
-        steps, window = self._t, self.giant_window
+    def _giant_swing(self, cols: np.ndarray, steps: int) -> np.ndarray:
+        """Return the giant-swing flag of the trials ``cols`` ``steps`` steps into their
+        episode (module docstring)."""
+        window = self.giant_window
         length = int(steps * self.giant_fraction)
         if length < 1:
-            return np.zeros(self.n_trials, dtype=bool)
+            return np.zeros(len(cols), dtype=bool)
         start = steps - length
-        log = self._log[:, :steps]
-        before = log[:, start - 1] if start > 0 else np.zeros((2, self.n_trials), np.int64)
+        log = self._log[:, :steps, cols]
+        before = log[:, start - 1] if start > 0 else np.zeros((2, len(cols)), np.int64)
         forward, backward = log[:, steps - 1] - before
         one_way = (forward > 0) != (backward > 0)
         if length < window:

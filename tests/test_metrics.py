@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lsq.swing.metrics import (
+from lsq.metrics import (
     EpisodeAccumulator,
     count_rotations,
     episode_metrics,
@@ -92,7 +92,7 @@ def test_accumulator_resets_between_episodes():
     assert acc.result().q_change.tolist() == [3, 3]
     acc.reset()
     result = acc.result()
-    assert result.rotations.tolist() == [0, 0] and result.steps == 0
+    assert result.rotations.tolist() == [0, 0] and result.steps.tolist() == [0, 0]
     assert result.first_swing_step.tolist() == [-1, -1]
 
 
