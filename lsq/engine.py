@@ -14,6 +14,11 @@ row means (reward, discretisation, the angle the metrics read).  ``lsq.swing.eng
 domains; each keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own that
 builds its domain and hands it here.
 
+Episodes that end: ``reset_trials(mask, initial)`` puts some trials at their start and
+leaves the others running (each trial's clock, and the divergence check's expected time,
+count from its own reset); a domain with ``terminates = True`` fills
+``outcome.terminal``.
+
 Equivalence: a trial's trajectory is bitwise the one its domain's dm_control
 ``Environment`` produces for the same actions (both domains' tests check the states
 bitwise and the rewards to 1e-12), and it does not depend on the other trials of the

@@ -27,11 +27,21 @@ tau; held as arrays [trials]) and must agree on everything else (``shared_option
 one agent runs several problems of a sensitivity grid; each trial's numbers are the ones
 it gets alone, because every operation is elementwise over trials.
 
-Random numbers: each trial owns a Generator and every step consumes a fixed number of its
-uniforms (``uniforms_per_step``), drawn in blocks of steps, so a trial's choices do not
-depend on the chunk it runs in.  Ties between maxima (within ``TIE_TOLERANCE``, so two
-values that differ only by rounding are tied) are broken uniformly at random with one of
-those uniforms: the k-th tied action, k = floor(u * number tied).
+Subsets of trials: ``act``, ``update`` and ``greedy`` take ``rows``, the trials that
+take this step (their arrays then of those trials, in order; None: every trial), so
+trials whose episodes end at different steps each go on at their own pace, with the
+per-trial parameters (alpha, gamma, epsilon, tau, Q_lo, Q_hi) of those rows.
+``update(..., terminal=)`` does not bootstrap from a terminal state.  Q's bounds come
+from the domain's bounds of one step's reward (``q_bounds``): a return may have any
+length >= 1, so Q_lo = min(r_min, r_min / (1 - gamma)), Q_hi = max(r_max, r_max / (1 -
+gamma)); LS-Q's global and aspiration normalisations and UCB-Q read them.
+
+Random numbers: each trial owns a Generator and every step it takes consumes a fixed
+number of its uniforms (``uniforms_per_step``), drawn in blocks of steps, so a trial's
+choices do not depend on the chunk it runs in.  Ties between maxima (within
+``TIE_TOLERANCE``, so two values that differ only by rounding are tied) are broken
+uniformly at random with one of those uniforms: the k-th tied action, k = floor(u *
+number tied).
 """
 
 from __future__ import annotations

@@ -1,16 +1,26 @@
 """The learning protocol, every trial of a chunk in lockstep (METHODS.md section 3).
 
 One loop for every lockstep domain (``lsq.engine.DOMAINS``: the giant swing, dm_control's
-acrobot): the engine comes from the task's name, and the domain says which metrics it
-has (``dropped_columns``, ``greedy_columns``, ``metric_options``).
+acrobot, ...; the engine contract is that of ``lsq.engine.LockstepEngine``): the engine
+comes from the task's name, and the domain says which metrics it has
+(``dropped_columns``, ``greedy_columns``, ``metric_options``), the bounds of one step's
+reward on the task's own scale (``reward_bounds``, for the agents' Q bounds) and whether
+its episodes can end early (``terminates``).
 
-Each trial runs ``task.episodes`` episodes of ``task.episode_steps`` control steps, each
-from the domain's start, hanging still (``engine.reset()``; the acrobot's
-``initial_state=random``: the suite's uniform angles, drawn from the trial's INITIAL
-stream).  In the first ``task.random_episodes`` episodes
-the robot acts uniformly at random and the agent learns from it; afterwards the agent
-chooses.  The agent learns from every transition, the last of an episode included
-(bootstrapping from the state it reached: the episode ends by the clock, not by a goal).
+Episodes: each trial runs ``task.episodes`` episodes, each from the domain's start
+(hanging still; the acrobot's ``initial_state=random``: the suite's uniform angles,
+drawn from the trial's INITIAL stream).  An episode ends at a terminal state
+(``outcome.terminal``, e.g. a goal) or after ``task.episode_steps`` control steps,
+whichever comes first, so the trials' episodes have lengths of their own: each trial
+resets on its own (``engine.reset_trials``) and goes on with its next episode while the
+others continue theirs; a trial that has finished its episodes is stepped with action 0
+and ignored (no learning, no metrics) until the chunk's last trial is done.  In the
+first ``task.random_episodes`` episodes the robot acts uniformly at random and the agent
+learns from it; afterwards the agent chooses.  The agent learns from every transition,
+the last of an episode included: the TD target at a terminal state is the reward alone
+(its value is 0), at the step limit it bootstraps from the state reached (a time-out is
+not a terminal state).  For a domain with ``terminates`` the table has a ``steps``
+column, the episode's length.
 
 Stacking: ``run_chunks`` runs the chunks of one task config whose agents differ at most
 in numeric parameters (alpha, gamma, ...: ``lsq.td.agents.PER_TRIAL``) in one engine,
@@ -19,18 +29,25 @@ simulation (fewer, larger MuJoCo rollouts and NumPy calls per step); each chunk'
 equals the one it gets alone.
 
 Greedy evaluation (``task.greedy_evaluations`` = n > 0): after n evenly spaced episodes,
-the last of them the last episode (``task.evaluated_after``), one more episode from
-hanging still with the agent's policy without exploration (``agent.greedy``) and no
-learning; its metrics fill that episode's ``greedy_*`` columns (NaN on the others).  It
-tells what the agent has learned apart from how it explores: the stagnant-loop detector
-sees an epsilon-greedy agent's random actions as breaks in its loop, a greedy episode
-shows whether the loop is there.  Its tie-breaking uniforms come from the trial's
-EVALUATION stream, so the learning episodes are the same with or without evaluation.
+the last of them the last episode (``task.evaluated_after``), the trial runs one more
+episode from the domain's default start with the agent's policy without exploration
+(``agent.greedy``) and no learning, ending as any episode does; its metrics fill that
+episode's ``greedy_*`` columns (NaN on the others).  Each trial evaluates when its own
+episode ends, while the others go on learning.  It tells what the agent has learned
+apart from how it explores: the stagnant-loop detector sees an epsilon-greedy agent's
+random actions as breaks in its loop, a greedy episode shows whether the loop is there.
+Its tie-breaking uniforms come from the trial's EVALUATION stream, so the learning
+episodes are the same with or without evaluation.
 
 Random numbers, per trial (``lsq.seeding``): the random episodes' actions come from the
-trial's TASK stream (the engine itself draws nothing: every episode starts hanging
-still), so every agent sees the same random episodes on the same trial; the agent's own
-choices come from its AGENT stream.  Neither depends on the chunk the trial runs in.
+trial's TASK stream (``episode_steps`` of them drawn at the episode's start), so every
+agent sees the same random episodes on the same trial; the agent's own choices come from
+its AGENT stream, the starts from its INITIAL stream (``domain.draw_initial`` of the
+trials being reset).  The agent, its uniforms (``lsq.td.agents.UniformBlocks``) and the
+metrics advance only the trials that take a step, so none of these depends on the other
+trials of the chunk.  While every trial is in the same phase (the giant swing's trials
+always are: its episodes end by the clock only) they work on whole rows, as fast as
+trials that all reset together.
 """
 
 from __future__ import annotations
