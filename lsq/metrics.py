@@ -200,10 +200,10 @@ class EpisodeAccumulator:
         """Record one control step of every trial, or of the trials ``rows`` only (indices
         or a bool mask; the arrays then of those trials, in order; see the class docstring)."""
         if rows is None and self._aligned:
-            ix, t = slice(None), int(self._t[0])  # one step for all: whole rows
-        else:
-            ix = np.arange(self.n_trials) if rows is None else self._rows(rows)
-            t = self._t[ix]
+            self._update_all(states, actions, rewards, bar_angle, q_change, at_target)
+            return
+        ix = np.arange(self.n_trials) if rows is None else self._rows(rows)
+        t = self._t[ix]
         if self.success_steps is not None:
             hit = np.asarray(at_target, dtype=bool)
             run = np.where(hit, self._run[ix] + 1, 0)
@@ -242,8 +242,44 @@ class EpisodeAccumulator:
         self._log[0, t, ix] = self._forward[ix]
         self._log[1, t, ix] = self._backward[ix]
         self._t[ix] += 1
-        if rows is not None:
-            self._aligned = bool((self._t == self._t[0]).all())
+        self._aligned = bool((self._t == self._t[0]).all())
+
+    def _update_all(self, states, actions, rewards, bar_angle, q_change, at_target) -> None:
+        """``update`` of every trial, all at the same step ``t``: whole-row operations."""
+        t = int(self._t[0])
+        if self.success_steps is not None:
+            hit = np.asarray(at_target, dtype=bool)
+            self._run = np.where(hit, self._run + 1, 0)
+            np.maximum(self._longest, self._run, out=self._longest)
+            self._first_target[(self._first_target < 0) & hit] = t
+            self._last_target[hit] = t
+        cell = np.floor(np.asarray(bar_angle) / TWO_PI).astype(np.int64)
+        old = self._cell
+        up = cell > old
+        down = cell < old
+        if up.any() or down.any():
+            forward = np.where(up, cell - old - (self._last_bottom == old + 1), 0)
+            backward = np.where(down, old - cell - (self._last_bottom == old), 0)
+            self._forward += forward
+            self._backward += backward
+            self._last_bottom = np.where(up, cell, np.where(down, cell + 1, self._last_bottom))
+            new_swing = (self._first < 0) & ((forward + backward) > 0)
+            self._first[new_swing] = t
+        self._cell = cell
+        np.maximum(self._amplitude, np.abs(wrap_angle(bar_angle)), out=self._amplitude)
+        self._reward += rewards
+        if q_change is not None:
+            self._q_change += q_change
+        slot = t % self.window
+        if t >= self.window:
+            self._rotations_before_window = self._rotation_log[slot].copy()
+        self._pairs[slot] = np.asarray(states, dtype=np.int64) * self.n_actions + actions
+        self._rotation_log[slot] = self._forward + self._backward
+        if t == self._log.shape[1]:
+            self._log = np.concatenate([self._log, np.zeros_like(self._log)], axis=1)
+        self._log[0, t] = self._forward
+        self._log[1, t] = self._backward
+        self._t += 1
 
     def result(self, rows=None) -> EpisodeMetrics:
         """Return the metrics of the episode so far of every trial, or of the trials
