@@ -47,7 +47,7 @@ class CartpoleTaskConfig:
     # long without a break (s): one control step, i.e. entering the goal, which a pole
     # swinging through the top passes in a few steps (docs/cartpole.md).
     success_time: float = 0.01
-    # The stagnant-loop detector (lsq.swing.metrics): its window and longest period, in
+    # The stagnant-loop detector (lsq.metrics): its window and longest period, in
     # control steps (6 s and 3 s: the hanging pole's period is about 1.6 s).
     loop_window: int = 600
     loop_max_period: int = 300

@@ -56,7 +56,7 @@ class CartpoleDomain:
     reward_bounds = (0.0, 1.0)
     joints = JOINTS
     # What the learning loop (lsq.td.learn) writes: the giant swing's rotation counts and
-    # sustained-giant-swing flag mean nothing here; success (lsq.swing.metrics) replaces them.
+    # sustained-giant-swing flag mean nothing here; success (lsq.metrics) replaces them.
     dropped_columns = (
         "forward_rotations",
         "backward_rotations",
