@@ -24,13 +24,20 @@ from lsq.validation import ConfigError, check_range
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config" / "hydra"
 
 # Modules that each expose SCHEMAS = {group: {option: dataclass}}.
-SCHEMA_MODULES = ("lsq.bandits.config", "lsq.swing.config", "lsq.acrobot.config", "lsq.td.config")
+SCHEMA_MODULES = (
+    "lsq.bandits.config",
+    "lsq.swing.config",
+    "lsq.acrobot.config",
+    "lsq.acrobot_v1.config",
+    "lsq.td.config",
+)
 
 # Which agents can run on which task: the agents of a family share the task's simulator.
 AGENT_FAMILIES = {
     "bandit": "lsq.bandits.config",
     "giant_swing": "lsq.td.config",
     "acrobot": "lsq.td.config",
+    "acrobot_v1": "lsq.td.config",
 }
 
 

@@ -10,9 +10,10 @@ angle vectorised from the new state rows.
 The engine knows nothing of a particular robot: a *domain* object (``Domain`` below)
 supplies the model, the action -> control table, the initial state, and what a state
 row means (reward, discretisation, the angle the metrics read).  ``lsq.swing.engine``
-(the giant swing) and ``lsq.acrobot.engine`` (dm_control's acrobot) are the two
+(the giant swing) and ``lsq.acrobot.engine`` (dm_control's acrobot) are its two
 domains; each keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own that
-builds its domain and hands it here.
+builds its domain and hands it here.  Gymnasium's Acrobot-v1 (``lsq.acrobot_v1.engine``)
+has no MuJoCo model: its own numpy engine keeps the same contract (and ``StepOutcome``).
 
 Equivalence: a trial's trajectory is bitwise the one its domain's dm_control
 ``Environment`` produces for the same actions (both domains' tests check the states
@@ -36,7 +37,11 @@ CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL.value
 # A state this large is diverged (no real swing gets near); MuJoCo itself warns at 1e10.
 MAX_ABS_STATE = 1e6
 # The module of each task's domain: it exposes ``LockstepEngine(cfg, n_trials, threads=)``.
-DOMAINS = {"giant_swing": "lsq.swing.engine", "acrobot": "lsq.acrobot.engine"}
+DOMAINS = {
+    "giant_swing": "lsq.swing.engine",
+    "acrobot": "lsq.acrobot.engine",
+    "acrobot_v1": "lsq.acrobot_v1.engine",
+}
 
 
 class SimulationDiverged(RuntimeError):

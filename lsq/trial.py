@@ -32,6 +32,7 @@ SIMULATORS = {
     "bandit": "lsq.bandits.simulate",
     "giant_swing": "lsq.td.learn",
     "acrobot": "lsq.td.learn",
+    "acrobot_v1": "lsq.td.learn",
 }
 # The tasks whose simulator takes MuJoCo's thread count.
 THREADED = ("giant_swing", "acrobot")

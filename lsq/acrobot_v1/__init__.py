@@ -1,0 +1,13 @@
+"""Gymnasium's Acrobot-v1 (Sutton and Barto's acrobot) as a lockstep domain: numpy, no MuJoCo.
+
+The dynamics, reward, termination and start are ``gymnasium.make("Acrobot-v1")``'s as
+shipped (``gymnasium/envs/classic_control/acrobot.py``), reproduced vectorised over
+trials in ``dynamics`` (RK4 over one 0.2-s step, the "book" equations) and checked bit
+for bit against gymnasium in ``tests/test_acrobot_v1.py``.  What is ours: the tabular
+state (``discretise``), the protocol (``config``) and the engine around it (``engine``).
+See docs/acrobot_v1.md.
+"""
+
+from lsq.acrobot_v1.config import AcrobotV1TaskConfig
+
+__all__ = ["AcrobotV1TaskConfig"]

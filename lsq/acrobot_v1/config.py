@@ -1,0 +1,81 @@
+"""Acrobot-v1's parameters: one dataclass, usable as a Hydra structured config.
+
+Gymnasium fixes the physics (``lsq.acrobot_v1.dynamics``), the reward (-1 per step, 0 on
+the step that reaches the goal), the goal, the start (uniform on [-0.1, 0.1]^4) and the
+episode's limit (``TimeLimit``: 500 steps).  This config chooses the discrete torques
+(gymnasium's three by default), the tabular state, the protocol and the loop detector.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from lsq.protocol import evaluated_after
+from lsq.validation import ConfigError, check_episode_protocol, check_range
+
+# gymnasium's AcrobotEnv.dt: one control step is one RK4 step over [0, dt].
+CONTROL_PERIOD = 0.2
+# gymnasium.envs.registration: Acrobot-v1's max_episode_steps (the TimeLimit wrapper).
+GYMNASIUM_EPISODE_STEPS = 500
+MAX_BINS = 360  # per state variable (a bound on the table, not a physical one)
+
+
+@dataclass
+class AcrobotV1TaskConfig:
+    """Torques, discretisation, protocol and loop detector of gymnasium's Acrobot-v1."""
+
+    name: str = "acrobot_v1"
+    # Discrete actions: the elbow torque of each (N m); gymnasium's AVAIL_TORQUE.
+    torques: list[float] = field(default_factory=lambda: [-1.0, 0.0, 1.0])
+    # Tabular state: uniform bins of each state variable over its full range (angles
+    # [-pi, pi), velocities [-4 pi, 4 pi] and [-9 pi, 9 pi]): one tiling of the 6 x 6 x 6
+    # x 6 grid of Sutton (1996)'s tile coding (docs/acrobot_v1.md).
+    theta1_bins: int = 6
+    theta2_bins: int = 6
+    dtheta1_bins: int = 6
+    dtheta2_bins: int = 6
+    # The stagnant-loop detector (lsq.swing.metrics), in control steps of 0.2 s: a 20-s
+    # window and periods up to 10 s (the hanging acrobot's normal modes take 3.3 s and
+    # 2.2 s, 17 and 11 steps; pumped swings near the top are slower, docs/acrobot_v1.md).
+    loop_window: int = 100
+    loop_max_period: int = 50
+    # Protocol: the step limit of an episode (gymnasium's TimeLimit; an episode also ends
+    # at the goal), episodes per trial, leading random episodes, greedy evaluations.
+    episode_steps: int = GYMNASIUM_EPISODE_STEPS
+    episodes: int = 100
+    random_episodes: int = 1
+    greedy_evaluations: int = 0
+
+    def __post_init__(self) -> None:
+        torques = list(self.torques)
+        if not torques:
+            raise ConfigError("task.torques=[] is empty: give at least one elbow torque")
+        for value in torques:
+            if not math.isfinite(value):
+                raise ConfigError(f"task.torques={torques!r} holds a non-finite value")
+        if len(set(torques)) != len(torques):
+            raise ConfigError(f"task.torques={torques!r} repeats a value")
+        for key in ("theta1_bins", "theta2_bins", "dtheta1_bins", "dtheta2_bins"):
+            check_range(f"task.{key}", getattr(self, key), 2, MAX_BINS)
+        check_range("task.loop_window", self.loop_window, 2, None)
+        check_range("task.loop_max_period", self.loop_max_period, 1, self.loop_window // 2)
+        check_episode_protocol(self)
+
+    @property
+    def control_period(self) -> float:
+        """Return the control step (s): gymnasium's dt."""
+        return CONTROL_PERIOD
+
+    @property
+    def success_steps(self) -> int:
+        """Return the steps at the goal that make a success: one (reaching it ends the
+        episode)."""
+        return 1
+
+    def evaluated_after(self, episode: int) -> bool:
+        """Return whether a greedy evaluation follows ``episode`` (``lsq.protocol``)."""
+        return evaluated_after(self, episode)
+
+
+SCHEMAS = {"task": {"acrobot_v1": AcrobotV1TaskConfig}}
