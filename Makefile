@@ -67,6 +67,7 @@ bench: $(STAMP)  ## speed benchmarks, side by side, written to results/bench/
 	$(BIN)/python -m lsq.bench bandit --json results/bench/bandit.json
 	$(BIN)/python -m lsq.bench swing --json results/bench/swing.json
 	$(BIN)/python -m lsq.bench acrobot --json results/bench/acrobot.json
+	$(BIN)/python -m lsq.bench acrobot_v1 --json results/bench/acrobot_v1.json
 
 clean:  ## remove generated results and the report (keeps .venv)
 	rm -rf results/trials results/tables results/stats results/figures results/logs \

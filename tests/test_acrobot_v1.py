@@ -21,7 +21,7 @@ from lsq import config as lsq_config
 from lsq.acrobot_v1 import AcrobotV1TaskConfig
 from lsq.acrobot_v1.config import SCHEMAS
 from lsq.acrobot_v1.discretise import discretise, n_states
-from lsq.acrobot_v1.dynamics import square
+from lsq.acrobot_v1.dynamics import Derivatives, derivatives, square
 from lsq.acrobot_v1.engine import AcrobotV1Domain, LockstepEngine
 from lsq.engine import SimulationDiverged, open_engine
 from lsq.seeding import INITIAL, stream, trial_seed
@@ -140,6 +140,19 @@ def test_equality_from_a_set_state_with_both_angles_wrapping():
             assert ours[t][0][i] == reward
             if terminated:
                 break
+
+
+def test_derivatives_are_gymnasiums_dsdt_bit_for_bit():
+    # states across the whole range (and beyond it: RK4's intermediate points), each torque
+    rng = np.random.default_rng(9)
+    n = 400
+    y = rng.uniform(-1, 1, (4, n)) * np.array([[2 * np.pi], [2 * np.pi], [20.0], [45.0]])
+    torque = rng.choice([-1.0, 0.0, 1.0], size=n)
+    env = gym.make("Acrobot-v1").unwrapped
+    expected = np.array([env._dsdt(np.append(y[:, i], torque[i]))[:4] for i in range(n)]).T
+    fast = Derivatives(n)(y, torque, np.empty((4, n)))
+    assert fast.tobytes() == expected.tobytes()
+    assert derivatives(y, torque).tobytes() == expected.tobytes()
 
 
 def test_square_is_the_c_librarys_pow_not_x_times_x():

@@ -79,3 +79,23 @@ def test_acrobot_benchmark_reports_its_ratios_side_by_side(tmp_path):
             result[f"{top}_us_per_trial_step"] / result[f"{bottom}_us_per_trial_step"]
         )
     assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (4, 20, 2)
+
+
+def test_acrobot_v1_benchmark_reports_its_ratio_side_by_side(tmp_path):
+    result = run_bench(
+        tmp_path,
+        "acrobot_v1",
+        "--trials",
+        "4",
+        "--steps",
+        "20",
+        "--gym-trials",
+        "1",
+        "--repeats",
+        "2",
+    )
+    assert result["gymnasium_over_engine"] == (
+        result["gymnasium_us_per_trial_step"] / result["engine_us_per_trial_step"]
+    )
+    assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (4, 20, 2)
+    assert result["gymnasium_version"] == "1.4.0"

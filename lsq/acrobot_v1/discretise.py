@@ -50,21 +50,36 @@ class Discretiser:
         counts = np.asarray(bins(cfg), dtype=np.int64)
         low = np.array([r[0] for r in RANGES])
         high = np.array([r[1] for r in RANGES])
-        self._low = low[:, None]
-        self._scale = (counts / (high - low))[:, None]
-        self._last = (counts - 1)[:, None].astype(float)
-        # place values: n_2 n_3 n_4, n_3 n_4, n_4, 1
-        self._place = np.append(np.cumprod(counts[::-1])[::-1][1:], 1)
+        self._columns = (low, counts / (high - low), (counts - 1).astype(float))
+        self._full: dict[int, tuple[np.ndarray, ...]] = {}
+        # place values n_2 n_3 n_4, n_3 n_4, n_4, 1 (float: the dot product of small whole
+        # numbers is exact)
+        self._place = np.append(np.cumprod(counts[::-1])[::-1][1:], 1).astype(float)
 
-    def __call__(self, y: np.ndarray) -> np.ndarray:
-        """Return the state index of each column of ``y`` [4, n] (or of one state [4])."""
+    def _constants(self, n: int) -> tuple[np.ndarray, ...]:
+        # low, scale, last bin as [4, n] arrays: same-shape operands are numpy's fast path
+        if n not in self._full:
+            self._full[n] = tuple(np.repeat(c[:, None], n, axis=1) for c in self._columns)
+        return self._full[n]
+
+    def __call__(self, y: np.ndarray, out: np.ndarray | None = None, scratch=None) -> np.ndarray:
+        """Return the state index of each column of ``y`` [4, n] (or of one state [4]),
+        written into ``out`` (int64 [n]) if given; ``scratch`` (float [4, n]) spares an
+        allocation."""
         y = np.asarray(y, dtype=float)
-        column = y.ndim == 1
-        y = y[:, None] if column else y
-        index = np.floor((y - self._low) * self._scale)
-        np.clip(index, 0.0, self._last, out=index)
-        state = self._place @ index.astype(np.int64)
-        return state[0] if column else state
+        if y.ndim == 1:
+            return self(y[:, None])[0]
+        low, scale, last = self._constants(y.shape[1])
+        index = np.subtract(y, low, out=scratch)
+        np.multiply(index, scale, out=index)
+        np.floor(index, out=index)
+        np.maximum(index, 0.0, out=index)
+        np.minimum(index, last, out=index)
+        state = self._place @ index
+        if out is None:
+            return state.astype(np.int64)
+        np.copyto(out, state, casting="unsafe")
+        return out
 
 
 def discretise(cfg: AcrobotV1TaskConfig, y) -> np.ndarray:

@@ -30,13 +30,12 @@ import numpy as np
 
 from lsq.acrobot_v1.config import AcrobotV1TaskConfig
 from lsq.acrobot_v1.discretise import Discretiser, n_actions, n_states
-from lsq.acrobot_v1.dynamics import DT, Integrator, terminal
+from lsq.acrobot_v1.dynamics import DT, GOAL_HEIGHT, Integrator
 from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome
 
 # gymnasium's AcrobotEnv.reset: each state variable uniform on [low, high], then float32.
 START_LOW, START_HIGH = -0.1, 0.1
 STATE_COLUMNS = ("theta1", "theta2", "dtheta1", "dtheta2")
-TWO_PI = np.pi - (-np.pi)  # the wrap's turn
 
 
 class AcrobotV1Domain:
@@ -89,16 +88,28 @@ class AcrobotV1Domain:
         ]
         return np.array(starts, dtype=float).reshape(len(starts), 4)
 
-    def observe(self, y: np.ndarray, turns: np.ndarray, out: dict) -> None:
+    def observe(self, y: np.ndarray, offset: np.ndarray, out: dict, scratch=None) -> None:
         """Fill ``out`` (arrays [n]: states, rewards, angle, velocity, at_target) from
-        states ``y`` [4, n] and theta1's whole turns ``turns`` [n]."""
-        goal = terminal(y)
-        np.copyto(out["at_target"], goal)
-        np.subtract(goal, 1.0, out=out["rewards"])  # -1.0, or 0.0 at the goal
-        np.multiply(turns, TWO_PI, out=out["angle"])
-        out["angle"] += y[0]
+        states ``y`` [4, n] and theta1's unwrapping ``offset`` [n] (2 pi times the turns
+        the wrap took off); ``scratch`` (``self.scratch(n)``) spares the allocations."""
+        scratch = self.scratch(y.shape[1]) if scratch is None else scratch
+        # the goal, -cos(t1) - cos(t2 + t1) > 1 (AcrobotEnv._terminal), as
+        # cos(t1) + cos(t2 + t1) < -1: (-a) - b is -(a + b) exactly
+        trig = scratch["trig"]
+        np.cos(y[0], out=trig[0])
+        np.add(y[1], y[0], out=trig[1])
+        np.cos(trig[1], out=trig[1])
+        np.add(trig[0], trig[1], out=trig[0])
+        np.less(trig[0], -GOAL_HEIGHT, out=out["at_target"])
+        np.subtract(out["at_target"], 1.0, out=out["rewards"])  # -1.0, or 0.0 at the goal
+        np.add(y[0], offset, out=out["angle"])
         np.copyto(out["velocity"], y[2])
-        out["states"][...] = self.discretise(y)
+        self.discretise(y, out=out["states"], scratch=scratch["index"])
+
+    @staticmethod
+    def scratch(n: int) -> dict[str, np.ndarray]:
+        """Return the work buffers of ``observe`` for ``n`` trials."""
+        return {"trig": np.empty((2, n)), "index": np.empty((4, n))}
 
 
 class LockstepEngine:
@@ -121,8 +132,9 @@ class LockstepEngine:
         self.control_period = DT
         self._y = np.zeros((4, n_trials))
         self._turns = np.zeros(n_trials, dtype=np.int64)  # theta1's wraps, for the angle
+        self._offset = np.zeros(n_trials)  # 2 pi times them
         self._torque = np.empty(n_trials)
-        self._integrator = Integrator(n_trials)
+        self._integrator = Integrator(n_trials, max_abs=MAX_ABS_STATE)
         self.steps = np.zeros(n_trials, dtype=np.int64)
         self.outcome = StepOutcome(
             states=np.zeros(n_trials, dtype=np.int64),
@@ -133,6 +145,7 @@ class LockstepEngine:
             terminal=np.zeros(n_trials, dtype=bool),
         )
         self._fields = {k: getattr(self.outcome, k) for k in _OBSERVED}
+        self._scratch = self.domain.scratch(n_trials)
 
     def close(self) -> None:
         """Nothing to release (the contract's engines may hold threads)."""
@@ -172,10 +185,11 @@ class LockstepEngine:
             raise ValueError(f"initial has shape {start.shape}, need ({k}, 4)")
         self._y[:, rows] = start.T
         self._turns[rows] = 0
+        self._offset[rows] = 0.0
         self.steps[rows] = 0
         self.outcome.terminal[rows] = False
         observed = {key: np.empty_like(value[rows]) for key, value in self._fields.items()}
-        self.domain.observe(self._y[:, rows], self._turns[rows], observed)
+        self.domain.observe(self._y[:, rows], self._offset[rows], observed)
         for key, value in observed.items():
             self._fields[key][rows] = value
 
@@ -185,19 +199,13 @@ class LockstepEngine:
         np.take(self.domain.torques, actions, out=self._torque)
         raw = self._integrator.integrate(self._y, self._torque)
         self.steps += 1
-        self._check(raw)
-        self._turns += self._integrator.settle(self._y)
-        self.domain.observe(self._y, self._turns, self._fields)
+        diverged = self._integrator.settle(self._y, self._turns, self._offset)
+        if diverged >= 0:
+            detail = f"(state before the wrap {raw[:, diverged].tolist()})"
+            raise SimulationDiverged(diverged, int(self.steps[diverged]), detail)
+        self.domain.observe(self._y, self._offset, self._fields, self._scratch)
         np.copyto(self.outcome.terminal, self.outcome.at_target)
         return self.outcome
-
-    def _check(self, raw: np.ndarray) -> None:
-        # The RK4 result before the wrap: NaN or huge means diverged (gymnasium's wrap
-        # would loop forever on an infinite angle).
-        if not (np.abs(raw) < MAX_ABS_STATE).all():
-            trial = int(np.flatnonzero(~(np.abs(raw) < MAX_ABS_STATE).all(axis=0))[0])
-            detail = f"(state before the wrap {raw[:, trial].tolist()})"
-            raise SimulationDiverged(trial, int(self.steps[trial]), detail)
 
 
 _OBSERVED = ("states", "rewards", "angle", "velocity", "at_target")

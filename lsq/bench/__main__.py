@@ -1,4 +1,4 @@
-"""``python -m lsq.bench {acrobot,bandit,swing} [--json FILE]``: run one speed benchmark."""
+"""``python -m lsq.bench {acrobot,acrobot_v1,bandit,swing} [--json FILE]``: one speed benchmark."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ BENCHMARKS = {
     "bandit": ("lsq.bench.bandit", "vectorised bandit simulation against the plain loop"),
     "swing": ("lsq.bench.swing", "giant-swing simulation speed"),
     "acrobot": ("lsq.bench.acrobot", "dm_control acrobot simulation speed"),
+    "acrobot_v1": ("lsq.bench.acrobot_v1", "Acrobot-v1 engine against gymnasium's env.step"),
 }
 
 
