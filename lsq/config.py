@@ -29,6 +29,7 @@ SCHEMA_MODULES = (
     "lsq.swing.config",
     "lsq.acrobot.config",
     "lsq.cartpole.config",
+    "lsq.acrobot_v1.config",
     "lsq.td.config",
 )
 
@@ -38,6 +39,7 @@ AGENT_FAMILIES = {
     "giant_swing": "lsq.td.config",
     "acrobot": "lsq.td.config",
     "cartpole": "lsq.td.config",
+    "acrobot_v1": "lsq.td.config",
 }
 
 

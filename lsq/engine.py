@@ -11,9 +11,10 @@ The engine knows nothing of a particular robot: a *domain* object (``Domain`` be
 supplies the model, the action -> control table, the initial state, and what a state
 row means (reward, discretisation, the angle the metrics read).  ``lsq.swing.engine``
 (the giant swing), ``lsq.acrobot.engine`` (dm_control's acrobot) and
-``lsq.cartpole.engine`` (dm_control's cartpole swing-up) are the domains; each keeps a
-``LockstepEngine(cfg, n_trials, threads=...)`` of its own that builds its domain and
-hands it here.
+``lsq.cartpole.engine`` (dm_control's cartpole swing-up) are the MuJoCo domains; each
+keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own that builds its domain
+and hands it here.  Gymnasium's Acrobot-v1 (``lsq.acrobot_v1.engine``) has no MuJoCo
+model: its own numpy engine keeps the same contract (and ``StepOutcome``).
 
 Episodes that end: ``reset_trials(mask, initial)`` puts some trials at their start and
 leaves the others running (each trial's clock, and the divergence check's expected time,
@@ -48,6 +49,7 @@ DOMAINS = {
     "giant_swing": "lsq.swing.engine",
     "acrobot": "lsq.acrobot.engine",
     "cartpole": "lsq.cartpole.engine",
+    "acrobot_v1": "lsq.acrobot_v1.engine",
 }
 
 

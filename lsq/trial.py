@@ -33,6 +33,7 @@ SIMULATORS = {
     "giant_swing": "lsq.td.learn",
     "acrobot": "lsq.td.learn",
     "cartpole": "lsq.td.learn",
+    "acrobot_v1": "lsq.td.learn",
 }
 # The tasks whose simulator takes MuJoCo's thread count.
 THREADED = ("giant_swing", "acrobot", "cartpole")

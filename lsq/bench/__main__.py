@@ -1,4 +1,4 @@
-"""``python -m lsq.bench {acrobot,bandit,cartpole,swing} [--json FILE]``: one speed benchmark."""
+"""``python -m lsq.bench <benchmark> [--json FILE]``: run one speed benchmark (BENCHMARKS)."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ BENCHMARKS = {
     "swing": ("lsq.bench.swing", "giant-swing simulation speed"),
     "acrobot": ("lsq.bench.acrobot", "dm_control acrobot simulation speed"),
     "cartpole": ("lsq.bench.cartpole", "dm_control cartpole swing-up simulation speed"),
+    "acrobot_v1": ("lsq.bench.acrobot_v1", "Acrobot-v1 engine against gymnasium's env.step"),
 }
 
 
