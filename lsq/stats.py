@@ -432,12 +432,38 @@ def targets_of(target: str | list[str] | tuple[str, ...] | None) -> list[str]:
     return list(target)
 
 
+# The columns of tests.csv, in order: written even when it has no row (an experiment
+# without a target, a run in which no pair was measured), so that every reader finds them.
+TESTS_COLUMNS = (
+    "problem",
+    "metric",
+    "target",
+    "other",
+    "diff_mean",
+    "ci_low",
+    "ci_high",
+    "statistic",
+    "p_value",
+    "test",
+    "n",
+    "lower_is_better",
+    "p_holm",
+    "holm_family",
+    "outcome",
+)
+
+
+def no_tests() -> pd.DataFrame:
+    """Return the tests table without a row: its columns only (``TESTS_COLUMNS``)."""
+    return pd.DataFrame(columns=list(TESTS_COLUMNS))
+
+
 def tests(per_trial: pd.DataFrame, analysis: Analysis, target: str | list[str]) -> pd.DataFrame:
     """Return the comparison of each target against every other condition, per summary.
 
     With several targets, each is compared with every condition except the targets listed
     before it (that pair is already in, the other way round); Holm's families then hold
-    every target's tests.
+    every target's tests.  Without a comparison, the table has its columns and no row.
     """
     rows = []
     targets = targets_of(target)
@@ -474,9 +500,9 @@ def tests(per_trial: pd.DataFrame, analysis: Analysis, target: str | list[str]) 
                             "lower_is_better": summary.lower_is_better,
                         }
                     )
+    if not rows:
+        return no_tests()
     out = pd.DataFrame(rows)
-    if out.empty:
-        return out
     family = ["problem", "metric"] if analysis.holm_family == "problem" else ["metric"]
     out["p_holm"] = out.groupby(family, sort=False)["p_value"].transform(holm)
     out["holm_family"] = analysis.holm_family
@@ -487,7 +513,7 @@ def tests(per_trial: pd.DataFrame, analysis: Analysis, target: str | list[str]) 
         "target better",
         np.where(significant, "target worse", "no significant difference"),
     )
-    return out
+    return out[list(TESTS_COLUMNS)]
 
 
 def typical_trials(per_trial: pd.DataFrame, summary: str = "final_reward") -> pd.Series:
@@ -504,7 +530,10 @@ def typical_trials(per_trial: pd.DataFrame, summary: str = "final_reward") -> pd
 
 
 def read_stats(directory: str | os.PathLike) -> dict[str, pd.DataFrame]:
-    """Return the statistics tables of one experiment; an unreadable file names itself."""
+    """Return the statistics tables of one experiment; an unreadable file names itself.
+
+    A tests table without a row has ``TESTS_COLUMNS`` (also one written, before they were
+    kept, as an empty file)."""
     out = {}
     for name in ("curves", "final", "tests", "trials", "robustness"):
         path = Path(directory) / f"{name}.csv"
@@ -513,7 +542,7 @@ def read_stats(directory: str | os.PathLike) -> dict[str, pd.DataFrame]:
         try:
             out[name] = pd.read_csv(path)
         except pd.errors.EmptyDataError:
-            out[name] = pd.DataFrame()
+            out[name] = no_tests() if name == "tests" else pd.DataFrame()
         except Exception as error:
             raise io.ResultsFileError(f"{path}: unreadable statistics file ({error})") from error
     return out
@@ -540,7 +569,7 @@ def analyse(
     return {
         "curves": curves(table, analysis),
         "final": finals(per_trial, analysis),
-        "tests": tests(per_trial, analysis, target) if targets_of(target) else pd.DataFrame(),
+        "tests": tests(per_trial, analysis, target) if targets_of(target) else no_tests(),
         "trials": per_trial,
     }
 

@@ -188,3 +188,22 @@ def test_a_summary_no_trial_has_is_left_out_of_finals_and_tests():
     out = stats.analyse(with_greedy, "swing", "ls_q")
     greedy = out["final"].query("metric == 'greedy_stagnant'").set_index("condition")["mean"]
     assert greedy.to_dict() == {"ls_q": 0.0, "q": 1.0}
+
+
+def test_a_tests_table_without_rows_keeps_its_header(tmp_path):
+    # an experiment without a target (swing_tuning, swing_robustness) has no comparison
+    table = tmp_path / "t.parquet"
+    bandit_table(1.0, n=4).to_parquet(table)
+    stats.main(["--analysis", "bandit", "--outdir", str(tmp_path / "out"), str(table)])
+    written = pd.read_csv(tmp_path / "out" / "tests.csv")  # an empty file raises here
+    assert list(written.columns) == list(stats.TESTS_COLUMNS) and written.empty
+    with_target = stats.analyse(bandit_table(1.0, n=4), "bandit", "ls")["tests"]
+    assert list(with_target.columns) == list(stats.TESTS_COLUMNS) and len(with_target) > 0
+
+
+def test_an_empty_tests_file_of_an_older_run_reads_with_its_columns(tmp_path):
+    for name in ("curves", "final", "trials"):
+        pd.DataFrame({"problem": ["p"]}).to_csv(tmp_path / f"{name}.csv", index=False)
+    (tmp_path / "tests.csv").write_text("\n")
+    read = stats.read_stats(tmp_path)["tests"]
+    assert list(read.columns) == list(stats.TESTS_COLUMNS) and read.empty
