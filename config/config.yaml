@@ -334,7 +334,10 @@ experiments:
       paper: {trials: 50, chunk: 50, trial: [task.episodes=30]}
 
 # The paper's claims (METHODS.md section 4) and the experiments that judge them: the
-# report computes each verdict from these experiments' statistics.
+# report computes each verdict from these experiments' statistics.  A claim with
+# `family: <claim>` is that claim on another task (the same judge; `task` names the task);
+# the report's summary gives a family one line, its verdict per task and "holds on k of n
+# tasks", and the forest plot groups its rows by family and task.
 claims:
   ls_beats_ucb1_tuned:
     statement: LS outperforms UCB1-Tuned on two-armed bandits (Oyo and Takahashi 2013).
@@ -345,6 +348,7 @@ claims:
     robustness: bandit_grid  # its specifications: the grid's two-armed problems
   ls_q_learns_faster:
     statement: LS-Q learns the giant swing faster than Q-learning (reward per 1000 steps over time).
+    task: giant swing
     judge: swing_learns_faster
     experiments: [swing]
     target: ls_q
@@ -354,6 +358,7 @@ claims:
     statement: >-
       Q-learning's values fluctuate and its policy gets caught in stagnant loops; LS-Q
       avoids or escapes them (fraction of trials stuck, time to first giant swing).
+    task: giant swing
     judge: swing_avoids_stagnant_loops
     experiments: [swing]
     target: ls_q
@@ -377,6 +382,7 @@ claims:
     statement: >-
       LS-Q learns the giant swing faster than Q-learning, each with its configuration from
       equal tuning (swing_tuning).
+    task: giant swing
     judge: swing_learns_faster
     experiments: [swing]
     target: ls_q_tuned
@@ -386,6 +392,7 @@ claims:
     statement: >-
       Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, each with its
       configuration from equal tuning (swing_tuning).
+    task: giant swing
     judge: swing_avoids_stagnant_loops
     experiments: [swing]
     target: ls_q_tuned
@@ -399,6 +406,8 @@ claims:
     statement: >-
       LS-Q learns faster than Q-learning on dm_control's acrobot (swingup reward per 1000
       steps over time).
+    family: ls_q_learns_faster
+    task: dm_control acrobot
     judge: swing_learns_faster
     experiments: [acrobot]
     target: ls_q
@@ -409,6 +418,8 @@ claims:
     statement: >-
       Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
       dm_control's acrobot (fraction of trials stuck, time to first success).
+    family: ls_q_avoids_stagnant_loops
+    task: dm_control acrobot
     judge: swing_avoids_stagnant_loops
     experiments: [acrobot]
     target: ls_q

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pandas as pd
 
+from lsq import precision
+
 SIGNIFICANCE = 0.05
 
 REPLICATES = "replicates"
@@ -53,6 +55,58 @@ class Verdict:
     # How robust the verdict is (lsq.summary.robustness_text): a mapping with holds,
     # specifications, fails (and not_testable, rule, table), or a sentence; None: no line.
     robustness: dict | str | None = None
+
+
+def families(claims: dict[str, dict]) -> dict[str, list[str]]:
+    """Return {head: [head, member, ...]} of the claims in config order.
+
+    A claim with ``family: <id>`` is that claim on another task (its ``task`` names the
+    task); a claim without ``family`` heads its own family, of one claim until another
+    names it.  The config's checks (:func:`check_families`) refuse anything else.
+    """
+    out: dict[str, list[str]] = {}
+    for claim_id, claim in claims.items():
+        head = claim.get("family") or claim_id
+        out.setdefault(head, []).append(claim_id)
+    # a head comes first in its family even where a member is written before it
+    return {head: [head, *(m for m in ids if m != head)] for head, ids in out.items()}
+
+
+def check_families(claims: dict[str, dict]) -> None:
+    """Raise ConfigError naming the key if a claim's ``family`` is not another claim that
+    heads its own family with the same judge, or a family of several claims lacks a
+    ``task`` (or repeats one)."""
+    from lsq.validation import ConfigError
+
+    for claim_id, claim in claims.items():
+        head = claim.get("family")
+        if head is None:
+            continue
+        key = f"claims.{claim_id}.family"
+        if head == claim_id or head not in claims:
+            raise ConfigError(f"{key}={head!r} is not another claim (claims: {sorted(claims)})")
+        if claims[head].get("family") is not None:
+            raise ConfigError(
+                f"{key}={head!r} is itself in {claims[head]['family']!r}'s family: name the "
+                "claim that heads it"
+            )
+        if claim.get("judge") != claims[head].get("judge"):
+            raise ConfigError(
+                f"{key}={head!r}: its judge {claim.get('judge')!r} is not the family's "
+                f"{claims[head].get('judge')!r} (a member is the same claim on another task)"
+            )
+    for ids in families(claims).values():
+        if len(ids) == 1:
+            continue
+        seen: dict[str, str] = {}
+        for claim_id in ids:
+            task = claims[claim_id].get("task")
+            key = f"claims.{claim_id}.task"
+            if not task:
+                raise ConfigError(f"{key} is missing: every claim of a family names its task")
+            if task in seen:
+                raise ConfigError(f"{key}={task!r} is also {seen[task]!r}'s task in its family")
+            seen[task] = claim_id
 
 
 def not_run(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
@@ -148,9 +202,9 @@ def _swing_tests(claim: dict, evidence: dict[str, Evidence]) -> pd.DataFrame:
 
 def _describe(row: pd.Series) -> str:
     return (
-        f"{row['metric']}: {row['target']} − {row['other']} = {row['diff_mean']:.3g} "
-        f"[{row['ci_low']:.3g}, {row['ci_high']:.3g}], Holm p = {row['p_holm']:.2g} "
-        f"({row['outcome']})"
+        f"{row['metric']}: {row['target']} − {row['other']} = "
+        f"{precision.with_ci(row['diff_mean'], row['ci_low'], row['ci_high'])}, "
+        f"Holm p = {row['p_holm']:.2g} ({row['outcome']})"
     )
 
 
@@ -176,8 +230,8 @@ def levelling(final: pd.DataFrame, conditions: list[str] | None = None) -> str:
         )
         where = "" if row.problem == "default" else f" on {row.problem}"
         parts.append(
-            f"{row.condition}{where} {state}, {row.mean:+.3g} [{row.ci_low:.3g}, "
-            f"{row.ci_high:.3g}] per episode"
+            f"{row.condition}{where} {state}, "
+            f"{precision.with_ci(row.mean, row.ci_low, row.ci_high, sign=True)} per episode"
         )
     return (
         "Has the learning curve levelled off? Slope of the reward over the last quarter "
@@ -269,8 +323,8 @@ def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> V
         if present:
             stuck.append(metric)
         parts.append(
-            f"{baseline}'s {metric} ({STAGNANT_MEASURES[metric]}) {level['mean']:.3g} "
-            f"[{level['ci_low']:.3g}, {level['ci_high']:.3g}] "
+            f"{baseline}'s {metric} ({STAGNANT_MEASURES[metric]}) "
+            f"{precision.with_ci(level['mean'], level['ci_low'], level['ci_high'])} "
             f"({'loops present' if present else 'no loops detected'})"
         )
     lower = [m for m in stuck if measured[m]["outcome"] == "target better"]
@@ -467,14 +521,14 @@ def tuning_gain_condition(gains: pd.DataFrame, target: str, baseline: str) -> di
     difference = float(t["gain"] - b["gain"])
     holds = not low > 0
     each = "; ".join(
-        f"{r['agent']} {r['gain']:+.3g} [{r['ci_low']:.3g}, {r['ci_high']:.3g}] "
-        f"(p = {r['p_value']:.2g})"
+        f"{r['agent']} {precision.with_ci(r['gain'], r['ci_low'], r['ci_high'], sign=True)} "
+        f"(p = {precision.p_value(r['p_value'])})"
         for r in rows.values()
     )
     text = (
         f"Gain from equal tuning (tuned minus default condition, {t['metric']}, mean and 95% "
-        f"CI, rank test p): {each}. {target}'s gain minus {baseline}'s: {difference:+.3g} "
-        f"[{low:.3g}, {high:.3g}], so {target} "
+        f"CI, rank test p): {each}. {target}'s gain minus {baseline}'s: "
+        f"{precision.with_ci(difference, low, high, sign=True)}, so {target} "
         + ("needs significantly more tuning." if not holds else "is not shown to need more tuning.")
     )
     return {"holds": holds, "difference": difference, "ci_low": low, "ci_high": high, "text": text}
@@ -541,8 +595,8 @@ def gain_text(gains: pd.DataFrame) -> str:
         where = "" if row.problem == "default" else f" on {row.problem}"
         state = "learns" if row.ci_low > 0 else "not shown to learn"
         parts.append(
-            f"{row.condition}{where} {row.mean:+.3g} [{row.ci_low:.3g}, {row.ci_high:.3g}] "
-            f"({state})"
+            f"{row.condition}{where} "
+            f"{precision.with_ci(row.mean, row.ci_low, row.ci_high, sign=True)} ({state})"
         )
     return (
         "Gain over the random level (mean reward per learning episode minus the same "
@@ -589,6 +643,93 @@ def only_if_the_target_learns(judge_function):
         return Verdict(inner.verdict, summary, rule, inner.details, learning=shown)
 
     return judge_gated
+
+
+# How the forest plot's effects are standardised (effect_scale's second value).
+BASELINE_SD = "baseline SD"
+POOLED_SD = "pooled SD"
+GAIN_SD = "SD of the gains"
+NO_SD = "no spread"
+RANDOM_LEVEL = "random level"  # lsq.summary's "other" of a gate row
+
+
+def trial_sd(values: np.ndarray) -> float:
+    """Return the between-trial standard deviation (ddof 1) of the finite ``values``; NaN
+    with fewer than two."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    return float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")
+
+
+def pooled_sd(a: np.ndarray, b: np.ndarray) -> float:
+    """Return the pooled between-trial SD of two groups, sqrt(((n_a - 1) s_a^2 + (n_b - 1)
+    s_b^2) / (n_a + n_b - 2)); NaN with fewer than three trials in all."""
+    a, b = (np.asarray(x, dtype=float) for x in (a, b))
+    a, b = a[np.isfinite(a)], b[np.isfinite(b)]
+    dof = len(a) + len(b) - 2
+    if dof < 1:
+        return float("nan")
+    squares = sum(float(np.sum((x - x.mean()) ** 2)) for x in (a, b) if len(x))
+    return float(np.sqrt(squares / dof))
+
+
+def effect_scale(
+    trials: pd.DataFrame, problem: str, metric: str, target: str, baseline: str
+) -> tuple[float, str]:
+    """Return (SD, which) that a decisive effect is divided by to standardise it.
+
+    Read from the per-trial summaries (trials.csv): the baseline condition's between-trial
+    SD of ``metric`` on ``problem`` (Glass's delta); where that is zero or undefined (every
+    baseline trial equal, or one trial), the SD pooled over target and baseline; for a gate
+    row (``baseline`` the random level: the target's gain over it) the SD of the target's
+    per-trial gains.  (NaN, ``NO_SD``) where the chosen SD is zero or undefined too.  An SD
+    no bigger than rounding (lsq.precision.ROUNDING of the values' size, at least 1: the
+    rule by which a CI is printed as of zero width) counts as zero, so that a row printed
+    "0 [0, 0]" is not drawn as an effect of noise over noise.
+    """
+    if trials.empty or metric not in trials:
+        return float("nan"), NO_SD
+    rows = trials[trials["problem"] == problem] if "problem" in trials else trials
+    values = {c: block[metric].to_numpy(dtype=float) for c, block in rows.groupby("condition")}
+    present = np.abs(rows[metric].to_numpy(dtype=float))
+    present = present[np.isfinite(present)]
+    floor = precision.ROUNDING * max(1.0, float(present.max()) if len(present) else 0.0)
+    if baseline == RANDOM_LEVEL:
+        sd = trial_sd(values.get(target, np.array([])))
+        return (sd, GAIN_SD) if sd > floor else (float("nan"), NO_SD)
+    base = values.get(baseline, np.array([]))
+    sd = trial_sd(base)
+    if sd > floor:
+        return sd, BASELINE_SD
+    sd = pooled_sd(values.get(target, np.array([])), base)
+    return (sd, POOLED_SD) if sd > floor else (float("nan"), NO_SD)
+
+
+def standardised(effects: pd.DataFrame, evidence: dict[str, Evidence]) -> pd.DataFrame:
+    """Return ``effects`` (decisive rows: experiment, problem, metric, target, other,
+    diff_mean, ci_low, ci_high) with ``scale_sd``, ``scale`` (which SD: ``effect_scale``)
+    and ``std_diff``, ``std_low``, ``std_high``: the effect and its CI bounds divided by
+    that SD (the SD taken as known: its own uncertainty is not in the interval)."""
+    if effects.empty:
+        return effects.assign(scale_sd=[], scale=[], std_diff=[], std_low=[], std_high=[])
+    scales = [
+        effect_scale(
+            evidence[r["experiment"]].trials if r["experiment"] in evidence else pd.DataFrame(),
+            r["problem"],
+            r["metric"],
+            r["target"],
+            r["other"],
+        )
+        for _, r in effects.iterrows()
+    ]
+    sd = np.array([s for s, _ in scales], dtype=float)
+    return effects.assign(
+        scale_sd=sd,
+        scale=[k for _, k in scales],
+        std_diff=effects["diff_mean"].to_numpy(dtype=float) / sd,
+        std_low=effects["ci_low"].to_numpy(dtype=float) / sd,
+        std_high=effects["ci_high"].to_numpy(dtype=float) / sd,
+    )
 
 
 JUDGES: dict[str, Callable[[dict, dict[str, Evidence]], Verdict]] = {

@@ -473,8 +473,11 @@ class Plan:
         return [{group: source.conditions[c]} for c in source.tuning_groups[group]]
 
     def check_claims(self) -> None:
-        """Raise ConfigError if a claim names an unknown judge, experiment or condition."""
-        from lsq.claims import JUDGES
+        """Raise ConfigError if a claim names an unknown judge, experiment, condition or
+        family (lsq.claims.check_families)."""
+        from lsq.claims import JUDGES, check_families
+
+        check_families(self.config.get("claims") or {})
 
         for name, claim in (self.config.get("claims") or {}).items():
             where = f"claim {name!r}"

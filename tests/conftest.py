@@ -69,7 +69,8 @@ def trim_claims(config: dict) -> dict:
     For tests that run a smaller config, since the plan refuses a claim that names an
     experiment, target or baseline that is not there.  A claim is kept with the
     experiments that remain and the baselines they all run; it is dropped if no experiment,
-    its target or all its baselines are gone.
+    its target or all its baselines are gone; a claim whose family's head is dropped heads
+    its own.
     """
     experiments = config["experiments"]
     claims = {}
@@ -95,6 +96,9 @@ def trim_claims(config: dict) -> dict:
                 claim.pop("tuning_gain")
         if {claim.get("target"), claim.get("baseline")} - {None} <= conditions:
             claims[name] = claim
+    for name, claim in claims.items():
+        if claim.get("family") not in (None, *claims):
+            claims[name] = {k: v for k, v in claim.items() if k != "family"}  # head cut
     config["claims"] = claims
     return config
 

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import pandas as pd
 import pytest
+import yaml
 
 from lsq import claims
 
@@ -267,7 +271,7 @@ def test_levelling_says_which_curves_were_still_rising():
         }
     )
     text = levelling(final)
-    assert "a still rising, +0.4 [0.2, 0.6]" in text
+    assert "a still rising, +0.40 [0.20, 0.60]" in text  # to the CI's precision
     assert "b level (CI includes 0)" in text
     assert "c still falling" in text
     assert "zz" not in text  # not a slope
@@ -301,7 +305,7 @@ def test_a_target_that_does_not_learn_is_not_testable(claim):
     assert verdict.verdict == "not testable: the target does not learn"
     assert "not significantly above the random-action level" in verdict.summary
     # Every condition's gain is shown beside the verdict.
-    assert "ls_q -1.4 [-2.9, 0.1] (not shown to learn)" in verdict.summary
+    assert "ls_q −1.4 [−2.9, 0.1] (not shown to learn)" in verdict.summary  # true minus
     assert "q +40 [30, 50] (learns)" in verdict.summary
     assert verdict.learning in verdict.summary
     assert "Gate: judged only for a target that learns" in verdict.rule
@@ -393,3 +397,133 @@ def test_the_gain_over_random_summary_by_hand():
     assert stats.gain_over_random("reward")(rows).tolist() == [15.0, -5.0, 10.0]
     # No random episode: NaN, so the gate reads "not measured".
     assert stats.gain_over_random("reward")(rows.assign(random=False)).isna().all()
+
+
+# --- claim families, the standardised effects -------------------------------------------
+
+
+def family_claims(**member):
+    head = {"judge": "swing_learns_faster", "task": "giant swing", "statement": "s"}
+    return {
+        "faster": head,
+        "faster_cartpole": {**head, "family": "faster", "task": "cartpole", **member},
+        "other": {"judge": "swing_needs_no_tuning", "statement": "t"},
+    }
+
+
+def test_a_family_is_its_head_and_the_claims_that_name_it():
+    found = claims.families(family_claims())
+    assert found == {"faster": ["faster", "faster_cartpole"], "other": ["other"]}
+    claims.check_families(family_claims())
+
+
+@pytest.mark.parametrize(
+    ("member", "message"),
+    [
+        ({"family": "nowhere"}, "claims.faster_cartpole.family='nowhere' is not another claim"),
+        ({"family": "faster_cartpole"}, "claims.faster_cartpole.family='faster_cartpole' is not"),
+        (
+            {"judge": "swing_avoids_stagnant_loops"},
+            "claims.faster_cartpole.family='faster': its judge",
+        ),
+        ({"task": "giant swing"}, "claims.faster_cartpole.task='giant swing' is also 'faster'"),
+        ({"task": ""}, "claims.faster_cartpole.task is missing"),
+    ],
+)
+def test_a_bad_family_is_refused_naming_the_key(member, message):
+    from lsq.validation import ConfigError
+
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        claims.check_families(family_claims(**member))
+
+
+def test_a_family_naming_a_member_is_refused():
+    from lsq.validation import ConfigError
+
+    config = family_claims()
+    config["third"] = {**config["faster"], "family": "faster_cartpole", "task": "acrobot"}
+    with pytest.raises(ConfigError, match=r"claims\.third\.family='faster_cartpole' is itself"):
+        claims.check_families(config)
+
+
+def test_the_plan_refuses_a_bad_family():
+    from lsq.plan import Plan
+    from lsq.validation import ConfigError
+
+    config = yaml.safe_load((Path(__file__).parent.parent / "config" / "config.yaml").read_text())
+    Plan(config, "smoke", validate=False).check_claims()  # the project's families pass
+    config["claims"]["stray"] = {**next(iter(config["claims"].values())), "family": "none"}
+    with pytest.raises(ConfigError, match=r"claims\.stray\.family='none'"):
+        Plan(config, "smoke", validate=False).check_claims()
+
+
+def test_the_scale_is_the_baseline_sd_or_pooled_where_it_has_none():
+    # baseline 1, 3, 5: SD 2 (ddof 1); target 2, 4, 6, 8: SD sqrt(20/3)
+    trials = pd.DataFrame(
+        {
+            "problem": "p",
+            "condition": ["q"] * 3 + ["ls_q"] * 4 + ["flat"] * 3,
+            "learning_reward": [1.0, 3.0, 5.0, 2.0, 4.0, 6.0, 8.0, 7.0, 7.0, 7.0],
+        }
+    )
+    assert claims.effect_scale(trials, "p", "learning_reward", "ls_q", "q") == (
+        pytest.approx(2.0),
+        claims.BASELINE_SD,
+    )
+    # a baseline whose trials are all equal: pooled variance (20 + 0) / (4 + 3 - 2) = 4
+    sd, which = claims.effect_scale(trials, "p", "learning_reward", "ls_q", "flat")
+    assert (sd, which) == (pytest.approx(2.0), claims.POOLED_SD)
+    flat_twice = trials.assign(condition=trials["condition"].replace({"q": "flat"}))
+    flat_twice = flat_twice[flat_twice["condition"] == "flat"].iloc[:4]
+    flat_twice["learning_reward"] = 7.0
+    assert claims.effect_scale(flat_twice, "p", "learning_reward", "flat", "flat")[1] == (
+        claims.NO_SD
+    )
+    # a gate row (the target against the random level): the SD of the target's gains
+    gains = trials.assign(gain_over_random=trials["learning_reward"])
+    sd, which = claims.effect_scale(gains, "p", "gain_over_random", "ls_q", claims.RANDOM_LEVEL)
+    assert (sd, which) == (pytest.approx((20 / 3) ** 0.5), claims.GAIN_SD)
+
+
+def test_standardised_effects_divide_the_effect_and_its_ci_by_the_scale():
+    trials = pd.DataFrame(
+        {
+            "problem": "p",
+            "condition": ["q"] * 3 + ["ls_q"] * 3,
+            "learning_reward": [1.0, 3.0, 5.0, 4.0, 6.0, 8.0],
+            "trial": [0, 1, 2, 0, 1, 2],
+        }
+    )
+    evidence = {
+        "s": claims.Evidence(
+            "s", "swing", pd.DataFrame(), pd.DataFrame(), pd.DataFrame(), trials=trials
+        )  # fmt: skip
+    }
+    effects = pd.DataFrame(
+        [
+            {
+                "experiment": "s",
+                "problem": "p",
+                "metric": "learning_reward",
+                "target": "ls_q",
+                "other": "q",
+                "diff_mean": 3.0,
+                "ci_low": 1.0,
+                "ci_high": 5.0,
+            }
+        ]  # fmt: skip
+    )
+    row = claims.standardised(effects, evidence).iloc[0]
+    assert (row["std_diff"], row["std_low"], row["std_high"]) == (1.5, 0.5, 2.5)
+    assert row["scale"] == claims.BASELINE_SD
+
+
+def test_a_spread_of_rounding_size_is_no_scale():
+    # the acrobot's reward from hanging still: about 1e-13 per trial, printed "0 [0, 0]"
+    trials = pd.DataFrame(
+        {"problem": "p", "condition": "ls_q", "gain_over_random": [1.2e-14, -3.7e-14, -7.6e-14]}
+    )
+    assert claims.effect_scale(trials, "p", "gain_over_random", "ls_q", claims.RANDOM_LEVEL)[1] == (
+        claims.NO_SD
+    )
+    assert claims.effect_scale(trials, "p", "gain_over_random", "ls_q", "ls_q")[1] == (claims.NO_SD)

@@ -155,6 +155,15 @@ properties:
         first:
           type: string
           description: the summary timing the first success (claims 2, 3; default first_swing_episode)
+        family:
+          $ref: "#/$defs/name"
+          description: >-
+            the claim this one is on another task (its family's head: a claim without
+            'family', with the same judge); without it, the claim heads its own family
+        task:
+          type: string
+          minLength: 1
+          description: the task the claim is judged on, as the report names it (e.g. giant swing)
         tuning_gain:
           type: object
           description: each agent's gain from tuning (claim 4), tuned minus default condition
