@@ -735,58 +735,182 @@ def swing_robustness_figures(
         save(specification_curve(robust, metric), outdir, f"specification_curve_{metric}")
 
 
-def forest_plot(effects: pd.DataFrame) -> plt.Figure:
-    """Return the forest plot of the claims' decisive effects, one row each.
+# The forest plot's marker colour by the verdict of the claim a row belongs to (the
+# report's badge colours, darker), and its layout in inches.
+VERDICT_COLOURS = {
+    "replicates": "#2E7D32",
+    "partly replicates": "#B07D00",
+    "does not replicate": "#C62828",
+}
+UNJUDGED_COLOUR = "#6E6E6E"  # not testable, not run yet
+FOREST_CAP_SD = 4.0  # the axis reaches at most this many SDs; longer intervals end in an arrow
+FOREST_LINE_IN = 0.22  # one line: a family's label, a task's, or an effect
+FOREST_LABEL_CHARS = 40  # a row label longer than this wraps onto a second line
+FOREST_TOP_IN, FOREST_BOTTOM_IN = 0.1, 0.95  # room for the axis, its label and the legend
 
-    ``effects`` has columns ``label``, ``effect``, ``ci_low``, ``ci_high`` (oriented so that
-    positive favours the target) and ``significant`` (Holm p < 0.05).  The effects are in
-    different units (regret, reward, fractions), so each row has its own scale, centred
-    on zero: the no-effect line is one vertical line through every row.  Filled marker:
-    Holm-significant; open: not.
+
+def verdict_colour(verdict: str) -> str:
+    """Return the forest plot's colour of a claim's verdict."""
+    return VERDICT_COLOURS.get(verdict, UNJUDGED_COLOUR)
+
+
+def forest_lines(effects: pd.DataFrame) -> list[dict]:
+    """Return the forest plot's lines, top to bottom: a family's label, a task's label
+    (where the family has one), then its effects, each with its height in lines."""
+    import textwrap
+
+    lines: list[dict] = []
+    family = task = None
+    for row in effects.itertuples(index=False):
+        if row.family != family:
+            lines.append({"kind": "family", "text": row.family, "height": 1.0})
+            family, task = row.family, None
+        if row.task and row.task != task:
+            lines.append({"kind": "task", "text": row.task, "height": 1.0})
+        task = row.task
+        label = textwrap.fill(row.label, FOREST_LABEL_CHARS)
+        height = 1.0 + 0.75 * label.count("\n")
+        lines.append({"kind": "effect", "text": label, "height": height, "row": row})
+    return lines
+
+
+def forest_pages(lines: list[dict], per_page: float) -> list[list[dict]]:
+    """Split the lines into pages of at most ``per_page`` line heights, each page starting
+    at a family's label (or, within a family longer than a page, at a task's)."""
+    blocks: list[list[dict]] = []
+    for line in lines:
+        if line["kind"] == "family" or not blocks:
+            blocks.append([])
+        blocks[-1].append(line)
+    pages: list[list[dict]] = [[]]
+    for block in blocks:
+        parts: list[list[dict]] = [[]]
+        for line in block:  # a family too long for a page breaks at its tasks
+            size = sum(x["height"] for x in parts[-1]) + line["height"]
+            if line["kind"] == "task" and parts[-1] and size > per_page:
+                parts.append([{**block[0], "text": block[0]["text"] + " (continued)"}])
+            parts[-1].append(line)
+        for part in parts:
+            used = sum(x["height"] for x in pages[-1])
+            if pages[-1] and used + sum(x["height"] for x in part) > per_page:
+                pages.append([])
+            pages[-1].extend(part)
+    return pages
+
+
+def forest_plots(effects: pd.DataFrame) -> list[plt.Figure]:
+    """Return the forest plot of the claims' decisive effects: one figure per printed
+    page, every effect on one standardised scale (the same on every page).
+
+    ``effects``, in the order drawn, has columns ``family`` and ``task`` (the group labels:
+    rows are grouped by claim family and task; ``task`` empty where the family has one),
+    ``label``, ``effect``, ``ci_low``, ``ci_high`` (standardised, oriented so that positive
+    favours the target; NaN where the effect has no scale), ``text`` (the raw effect and
+    CI, printed in a column aligned with its row), ``significant`` and ``verdict`` (of the
+    row's claim: the marker's colour).  Filled marker: significant; open: not.
     """
-    from matplotlib.ticker import MaxNLocator
+    finite = effects[["effect", "ci_low", "ci_high"]].abs().to_numpy(dtype=float)
+    finite = finite[np.isfinite(finite)]
+    reach = float(finite.max()) if len(finite) else 1.0
+    limit = min(FOREST_CAP_SD, max(1.0, 1.08 * reach))
+    per_page = (MAX_PRINT_HEIGHT_IN - FOREST_TOP_IN - FOREST_BOTTOM_IN) / FOREST_LINE_IN
+    pages = forest_pages(forest_lines(effects), per_page)
+    return [forest_page(page, limit, any(effects["text"].str.endswith("†"))) for page in pages]
 
-    n = len(effects)
-    top_in, bottom_in = 0.1, 0.75
-    # rows of 0.62 in, closer (down to 0.45) where that keeps the figure within a printed
-    # A4 page with its caption (MAX_PRINT_HEIGHT_IN): the paper-scale report has 15 rows
-    row_in = max(0.45, min(0.62, (MAX_PRINT_HEIGHT_IN - top_in - bottom_in) / max(n, 1)))
-    height = n * row_in + top_in + bottom_in
+
+def forest_plot(effects: pd.DataFrame) -> plt.Figure:
+    """Return the forest plot's first page (:func:`forest_plots`); for a few rows, all."""
+    figs = forest_plots(effects)
+    for fig in figs[1:]:
+        plt.close(fig)
+    return figs[0]
+
+
+def forest_page(lines: list[dict], limit: float, pooled: bool) -> plt.Figure:
+    """Draw one page of the forest plot (its lines, the axis from -limit to limit SDs)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.transforms import blended_transform_factory
+
+    total = sum(line["height"] for line in lines)
+    height = total * FOREST_LINE_IN + FOREST_TOP_IN + FOREST_BOTTOM_IN
     fig = plt.figure(figsize=(MAX_WIDTH_IN, height))
-    for k, row in enumerate(effects.itertuples()):
-        bottom = (bottom_in + (n - 1 - k) * row_in + 0.28) / height
-        ax = fig.add_axes((0.5, bottom, 0.48, 0.3 / height))
-        reach = max(abs(row.ci_low), abs(row.ci_high), abs(row.effect))
-        reach = 1.1 * reach if reach > 0 else 1.0
-        ax.set_xlim(-reach, reach)
-        ax.axvline(0, color="black", lw=1.2, zorder=1)
-        ax.hlines(0, row.ci_low, row.ci_high, color="black", lw=2.2, zorder=2)
-        ax.plot(
-            row.effect,
-            0,
-            "o",
-            ms=8,
-            zorder=3,
-            color="black",
-            markerfacecolor="black" if row.significant else "white",
+    left_in, plot_in = 2.95, 2.35  # labels, then the scale; the raw effects to its right
+    ax = fig.add_axes(
+        (
+            left_in / MAX_WIDTH_IN,
+            FOREST_BOTTOM_IN / height,
+            plot_in / MAX_WIDTH_IN,
+            total * FOREST_LINE_IN / height,
         )
-        ax.set_ylim(-1, 1)
-        ax.set_yticks([0], [row.label])
-        ax.grid(False, axis="y")
-        ax.xaxis.set_major_locator(MaxNLocator(nbins=4, symmetric=True))
-        ax.tick_params(axis="x", labelsize=MIN_FONT_PT, pad=1)
-        ax.tick_params(axis="y", length=0)
-        for side in ("top", "right", "left"):
-            ax.spines[side].set_visible(False)
-        ax.set_facecolor("none")
-    fig.text(
-        0.74,
-        0.25 / height,
-        "← favours the baseline     effect, 95% CI     favours the target →",
-        ha="center",
-        va="center",
     )
+    ax.set_xlim(-limit, limit)
+    ax.set_ylim(total, 0)
+    rows = blended_transform_factory(fig.transFigure, ax.transData)
+    text_x = (left_in + plot_in + 0.1) / MAX_WIDTH_IN
+    ax.axvline(0, color="black", lw=1.2, zorder=1)
+    y = 0.0
+    for line in lines:
+        centre = y + line["height"] / 2
+        if line["kind"] in ("family", "task"):
+            if y > 0:  # a separator above each group: heavier above a family
+                family = line["kind"] == "family"
+                fig.add_artist(
+                    Line2D(
+                        [0.005, 0.995], [y, y], transform=rows, clip_on=False,
+                        color="#555" if family else "#bbb", lw=1.0 if family else 0.6,
+                    )
+                )  # fmt: skip
+            fig.text(
+                0.01 if line["kind"] == "family" else 0.035, centre, line["text"],
+                transform=rows, va="center", ha="left",
+                fontweight="bold" if line["kind"] == "family" else "normal",
+                fontstyle="normal" if line["kind"] == "family" else "italic",
+            )  # fmt: skip
+        else:
+            row = line["row"]
+            fig.text(0.06, centre, line["text"], transform=rows, va="center", ha="left",
+                     linespacing=1.0)  # fmt: skip
+            fig.text(text_x, centre, row.text, transform=rows, va="center", ha="left")
+            _forest_effect(ax, row, centre, limit)
+        y += line["height"]
+    ax.set_yticks([])
+    ax.grid(True, axis="x", color="#e4e4e4")
+    ax.grid(False, axis="y")
+    for side in ("top", "right", "left"):
+        ax.spines[side].set_visible(False)
+    ax.set_facecolor("none")
+    ax.set_xlabel("standardised effect (SD) ← baseline better | target better →", labelpad=2)
+    handles = [
+        Line2D([], [], ls="", marker="o", ms=7, color=c, label=v)
+        for v, c in (*VERDICT_COLOURS.items(), ("not testable", UNJUDGED_COLOUR))
+    ]
+    handles.append(Line2D([], [], ls="", marker="o", ms=7, color="black", mfc="white",
+                          label="open: not significant"))  # fmt: skip
+    if pooled:
+        handles.append(Line2D([], [], ls="", marker="$†$", ms=7, color="black",
+                              label="pooled SD"))  # fmt: skip
+    fig.legend(
+        handles=handles, loc="lower center", ncol=3, frameon=False, handletextpad=0.2,
+        columnspacing=0.9, bbox_to_anchor=(0.5, 0.0),
+    )  # fmt: skip
     return fig
+
+
+def _forest_effect(ax: plt.Axes, row, y: float, limit: float) -> None:
+    """Draw one effect: its CI (an arrow where it runs off the axis) and its marker."""
+    if not all(np.isfinite([row.effect, row.ci_low, row.ci_high])):
+        return  # no scale (every trial equal in both conditions): its raw effect is text
+    colour = verdict_colour(row.verdict)
+    low, high = max(row.ci_low, -limit), min(row.ci_high, limit)
+    ax.hlines(y, low, high, color=colour, lw=2.2, zorder=2)
+    for end, cut, marker in ((row.ci_low, -limit, "<"), (row.ci_high, limit, ">")):
+        if end < -limit and cut < 0 or end > limit and cut > 0:
+            ax.plot(cut, y, marker, ms=6, color=colour, zorder=3, clip_on=False)
+    effect = min(max(row.effect, -limit), limit)
+    ax.plot(
+        effect, y, "o", ms=7, zorder=4, color=colour, clip_on=False,
+        markerfacecolor=colour if row.significant else "white",
+    )  # fmt: skip
 
 
 def expected_figures(analysis: str, conditions: list[str]) -> list[str]:

@@ -242,49 +242,106 @@ def compact_final(final: pd.DataFrame) -> Markup:
     return html_table(wide)
 
 
+# The estimate columns of the judges' tables, each beside its ci_low and ci_high.
+ESTIMATES = ("diff_mean", "mean", "gain")
+
+
+def rounded_to_ci(frame: pd.DataFrame) -> pd.DataFrame:
+    """Return ``frame`` with its estimate and CI columns (``ESTIMATES``, ci_low, ci_high)
+    as text rounded to each row's CI (lsq.precision); "—" where a row has none."""
+    estimate = next((c for c in ESTIMATES if c in frame), None)
+    if estimate is None or not {"ci_low", "ci_high"} <= set(frame.columns):
+        return frame
+    cells = [
+        precision.estimate(*(float(x) for x in (m, lo, hi)))
+        if all(pd.notna(x) for x in (m, lo, hi))
+        else ("—", "—", "—")
+        for m, lo, hi in zip(frame[estimate], frame["ci_low"], frame["ci_high"], strict=True)
+    ]
+    out = frame.copy()
+    for k, column in enumerate((estimate, "ci_low", "ci_high")):
+        out[column] = [c[k] for c in cells]
+    return out
+
+
 def plain_table(frame: pd.DataFrame) -> Markup:
-    """Return a judge's own table with its numbers to three significant digits."""
+    """Return a judge's own table: estimates and CIs to the CI's precision, its other
+    numbers to three significant digits."""
     if frame is None or frame.empty:
         return Markup("<p><em>none</em></p>")
     return Markup(
-        frame.to_html(
+        rounded_to_ci(frame).to_html(
             index=False, float_format="{:.3g}".format, classes="data", border=0, na_rep="—"
         )
     )
 
 
-def forest(effects: pd.DataFrame) -> Markup | None:
-    """Return the forest plot of every claim's decisive effects, embedded, or None."""
-    if effects.empty:
-        return None
+def forest_rows(effects: pd.DataFrame, families: list[dict]) -> pd.DataFrame:
+    """Return the forest plot's rows (lsq.figures.forest_plots' columns) from the claims'
+    decisive effects (with lsq.claims.standardised's columns, ``claim_id``, ``task`` and
+    ``verdict``), grouped by family (``families``: the report's family views) and task."""
+    rows = []
+    for family in families:
+        members = family["members"]
+        head = members[0]
+        title = f"{head['number']}. {head['title']}"
+        if len(members) == 1 and head["task"]:
+            title += f" · {head['task']}"
+        for member in members:
+            block = effects[effects["claim_id"] == member["id"]] if not effects.empty else effects
+            task = f"{member['task']} (claim {member['number']})" if len(members) > 1 else ""
+            for _, row in block.iterrows():
+                sign = -1.0 if bool(row["lower_is_better"]) else 1.0
+                low, high = sorted((sign * row["std_low"], sign * row["std_high"]))
+                text = precision.with_ci(row["diff_mean"], row["ci_low"], row["ci_high"])
+                text += {claims.POOLED_SD: " †", claims.NO_SD: " (no spread)"}.get(row["scale"], "")
+                rows.append(
+                    {
+                        "family": title,
+                        "task": task,
+                        "label": summary.forest_label(row),
+                        "effect": sign * row["std_diff"],
+                        "ci_low": low,
+                        "ci_high": high,
+                        "text": text,
+                        "scale": row["scale"],
+                        "significant": row["outcome"] != "no significant difference",
+                        "verdict": member["verdict"],
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def forest(effects: pd.DataFrame, families: list[dict]) -> list[Markup]:
+    """Return the forest plot of every claim's decisive effects, embedded: one image per
+    printed page (lsq.figures.forest_plots); empty without an effect."""
+    rows = forest_rows(effects, families)
+    if rows.empty:
+        return []
     from lsq import figures
 
-    rows = []
-    for _, row in effects.iterrows():
-        effect, low, high = summary.oriented(row)
-        rows.append(
-            {
-                "label": f"{row['claim_number']}. {row['label']}",
-                "effect": effect,
-                "ci_low": low,
-                "ci_high": high,
-                "significant": row["outcome"] != "no significant difference",
-            }
+    images = []
+    pages = figures.forest_plots(rows)
+    for page, fig in enumerate(pages, start=1):
+        buffer = bytes_io.BytesIO()
+        fig.savefig(buffer, format="png", dpi=figures.DPI, bbox_inches="tight")
+        figures.plt.close(fig)
+        data = buffer.getvalue()
+        width, height = (round(x * CSS_PX_PER_INCH / figures.DPI) for x in image_size(data))
+        encoded = base64.b64encode(data).decode("ascii")
+        part = f", part {page} of {len(pages)}" if len(pages) > 1 else ""
+        alt = (
+            f"Forest plot{part}: each claim's decisive effects, standardised, with their "
+            "95% confidence intervals, grouped by claim and task, oriented so that right of "
+            "the vertical no-effect line favours the target; each row's raw effect beside it"
         )
-    fig = figures.forest_plot(pd.DataFrame(rows))
-    buffer = bytes_io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=figures.DPI, bbox_inches="tight")
-    figures.plt.close(fig)
-    data = buffer.getvalue()
-    width, height = (round(x * CSS_PX_PER_INCH / figures.DPI) for x in image_size(data))
-    encoded = base64.b64encode(data).decode("ascii")
-    alt = (
-        "Forest plot: each claim's decisive effects with their 95% confidence intervals, "
-        "oriented so that right of the vertical no-effect line favours the target"
-    )
-    return Markup(
-        f'<img alt="{alt}" width="{width}" height="{height}" src="data:image/png;base64,{encoded}">'
-    )
+        images.append(
+            Markup(
+                f'<img alt="{alt}" width="{width}" height="{height}" '
+                f'src="data:image/png;base64,{encoded}">'
+            )
+        )
+    return images
 
 
 def drawn_problems(conditions: dict) -> set[str]:
@@ -432,19 +489,20 @@ def tuning_view(results: Path, name: str) -> dict | None:
             "agent": group,
             "candidate": c["condition"].split(".", 1)[1],
             "overrides": " ".join(c["overrides"]),
-            "mean": c["mean"],
-            "95% CI": f"[{c['ci_low']:.4g}, {c['ci_high']:.4g}]",
+            "mean": mean,
+            "95% CI": f"[{low}, {high}]",
             "n": c["n"],
             "selected": "✔" if c["condition"] == entry["selected"] else "",
         }
         for group, entry in data["groups"].items()
         for c in entry["candidates"]
+        for mean, low, high in [precision.estimate(c["mean"], c["ci_low"], c["ci_high"])]
     ]
     rule = data["rule"]
     return {
         "rule": f"each agent's candidate with the {rule['better']} {rule['statistic']} of "
         f"{rule['metric']}; ties: {rule['ties']}",
-        "table": html_table(pd.DataFrame(rows).round({"mean": 4})),
+        "table": html_table(pd.DataFrame(rows)),
     }
 
 
@@ -542,10 +600,16 @@ def build(args: argparse.Namespace) -> str:
             }
         )
     verdicts, decisive = [], []
-    for number, (claim_id, claim) in enumerate(config.get("claims", {}).items(), start=1):
+    claim_specs = config.get("claims") or {}
+    for number, (claim_id, claim) in enumerate(claim_specs.items(), start=1):
         verdict = claims.judge(claim, evidence)
-        view = summary.summarise(claim, verdict, claims.on_problem(claim, evidence), drawn)
-        decisive.append(view.effects.assign(claim_number=number))
+        judged_on = claims.on_problem(claim, evidence)
+        view = summary.summarise(claim, verdict, judged_on, drawn)
+        decisive.append(
+            claims.standardised(view.effects, judged_on).assign(
+                claim_number=number, claim_id=claim_id, verdict=verdict.verdict
+            )
+        )
         deciding = [
             figures[stem]
             for analysis, stem in DECIDING.get(claim.get("judge", "not_run"), ())
@@ -559,11 +623,15 @@ def build(args: argparse.Namespace) -> str:
                 "id": claim_id,
                 "anchor": f"claim-{claim_id}",
                 "number": number,
+                "title": summary.claim_title(claim_id, claim),
+                "task": claim.get("task", ""),
+                "family": claim.get("family") or claim_id,
                 "statement": claim["statement"],
                 "verdict": verdict.verdict,
                 "headline": view.headline,
                 "short_headline": summary.short_headline(view.headline),
                 "robustness": summary.robustness_text(verdict),
+                "short_robustness": summary.robustness_text(verdict, short=True),
                 # every specification of the robustness study, with the rule for "holds"
                 **robustness_view(verdict),
                 "summary": verdict.summary,
@@ -591,6 +659,20 @@ def build(args: argparse.Namespace) -> str:
             shown_in.setdefault(f["id"], c)
     for entry in experiments:
         entry["figures"] = [{**f, "shown_in": shown_in.get(f["id"])} for f in entry["figures"]]
+    by_id = {c["id"]: c for c in verdicts}
+    families = [
+        {
+            "head": by_id[head],
+            "members": [by_id[m] for m in members],
+            "tally": summary.family_tally([by_id[m]["verdict"] for m in members])
+            if len(members) > 1
+            else "",
+        }
+        for head, members in claims.families(claim_specs).items()
+    ]
+    for family in families:
+        for member in family["members"][1:]:
+            member["head"] = family["head"]
     effects = pd.concat(decisive, ignore_index=True) if decisive else pd.DataFrame()
     repo = Path(__file__).resolve().parent.parent
     provenance = {
@@ -612,10 +694,14 @@ def build(args: argparse.Namespace) -> str:
         undefined=jinja2.StrictUndefined,
     )
     template = env.get_template(Path(args.template).name)
+    from lsq.figures import FOREST_CAP_SD
+
     return template.render(
         experiments=experiments,
         claims=verdicts,
-        forest=forest(effects),
+        families=families,
+        forest=forest(effects, families),
+        forest_cap=f"{FOREST_CAP_SD:g}",
         long_table=LONG_TABLE,
         provenance=provenance,
         swing_default=GiantSwingTaskConfig(),  # the methods' "by default" values

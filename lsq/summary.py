@@ -207,7 +207,7 @@ def _gate(claim: dict, verdict: claims.Verdict) -> ClaimSummary | None:
         return ClaimSummary(pd.DataFrame(), first_sentence(verdict.summary), pd.DataFrame())
     rows = details[details["metric"] == GAIN].assign(
         target=claim["target"],
-        other="random level",
+        other=claims.RANDOM_LEVEL,
         diff_mean=lambda d: d["mean"],
         lower_is_better=False,
         p_holm=float("nan"),
@@ -224,12 +224,41 @@ def _gate(claim: dict, verdict: claims.Verdict) -> ClaimSummary | None:
         for _, r in rows.iterrows()
     ]
     text = (
-        f"{claim['target']}'s gain over the random level (reward per 1000 steps while "
-        f"learning minus its random first episode) is {'; '.join(parts)}: not above zero, "
-        "so the comparisons with the baselines decide nothing."
+        f"{claim['target']} is not shown to learn: its gain over the random level is "
+        f"{'; '.join(parts)}. The gain is its reward per 1000 steps while learning minus its "
+        "random first episode; not above zero, the comparisons with the baselines decide "
+        "nothing."
     )
     rows = rows.assign(label=[label(claim, r) for _, r in rows.iterrows()])
     return ClaimSummary(rows.reset_index(drop=True), text, pd.DataFrame())
+
+
+# How the forest plot's group labels name a claim: its target and what its judge tests.
+CLAIM_TITLES = {
+    "bandit_target_vs_baseline": "{target} beats {baseline} on two-armed bandits",
+    "swing_learns_faster": "{target} learns faster",
+    "swing_avoids_stagnant_loops": "{target} avoids stagnant loops",
+    "swing_needs_no_tuning": "{target} needs no tuning",
+}
+
+
+def claim_title(claim_id: str, claim: dict) -> str:
+    """Return a claim's short title (``CLAIM_TITLES`` of its judge; else its id)."""
+    title = CLAIM_TITLES.get(claim.get("judge", ""))
+    baselines = baselines_of(claim)
+    if title is None or "target" not in claim:
+        return claim_id
+    return title.format(target=claim["target"], baseline=", ".join(baselines))
+
+
+def forest_label(row: pd.Series) -> str:
+    """Return a forest plot row's label: the metric and the baseline (the group label
+    names the claim and its target), where it was measured if the rule picked a problem."""
+    name = SHORT_NAMES.get(row["metric"], row["metric"])
+    if row["other"] == claims.RANDOM_LEVEL:
+        return f"gate: {row['target']}'s {name}"
+    where = f", {row['where']}" if row.get("where") else ""
+    return f"{name} vs {row['other']}{where}"
 
 
 def label(claim: dict, row: pd.Series) -> str:
@@ -265,15 +294,16 @@ def rule_gist(rule: str) -> str:
     return " ".join(s[0].upper() + s[1:] for s in gist)
 
 
-def robustness_text(verdict: claims.Verdict) -> str:
+def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
     """Return "holds in k of n specifications, fails in m" when the verdict carries the
     robustness study's counts (``verdict.robustness``: a mapping with ``holds``,
-    ``specifications`` and ``fails``, or a sentence), else ""."""
+    ``specifications`` and ``fails``, or a sentence), else "" (``short``: for the summary
+    table, without the reason a specification is not testable)."""
     robust = getattr(verdict, "robustness", None)
     if not robust:
         return ""
     if isinstance(robust, str):
-        return robust
+        return "" if short else robust
     holds, total = robust.get("holds"), robust.get("specifications", robust.get("n"))
     if holds is None or total is None:
         return ""
@@ -281,5 +311,39 @@ def robustness_text(verdict: claims.Verdict) -> str:
     if robust.get("fails") is not None:
         text += f", fails in {robust['fails']}"
     if robust.get("not_testable"):
-        text += f", not testable in {robust['not_testable']} (the variant does not learn)"
+        text += f", not testable in {robust['not_testable']}"
+        text += "" if short else " (the variant does not learn)"
     return text
+
+
+def family_tally(verdicts: list[str]) -> str:
+    """Return the line of a claim family (the same claim on several tasks, lsq.claims
+    .families): "holds on k of n tasks, partly on p, fails on f" from its verdicts, one per
+    task.  A task whose target does not learn (the gate's 'not testable') is not counted
+    as failing: the count is then over the learnable tasks, and the line says how many
+    were not testable; a task not run yet is said apart the same way."""
+    n = len(verdicts)
+    count = {
+        kind: sum(v == kind for v in verdicts)
+        for kind in (claims.REPLICATES, claims.PARTLY, claims.FAILS, claims.NOT_RUN)
+    }
+    untestable = sum(v.startswith("not testable") for v in verdicts)
+    judged = n - untestable - count[claims.NOT_RUN]
+    apart = [
+        f"not testable on {untestable} (the target does not learn)" if untestable else "",
+        f"not run yet on {count[claims.NOT_RUN]}" if count[claims.NOT_RUN] else "",
+    ]
+    apart = [a for a in apart if a]
+    if judged == 0:
+        return f"judged on none of its {n} tasks: " + ", ".join(apart)
+    if judged == n:
+        over = f"{n} tasks"
+    elif untestable and not count[claims.NOT_RUN]:
+        over = f"the {judged} learnable task{'s' if judged > 1 else ''}"
+    else:
+        over = f"the {judged} task{'s' if judged > 1 else ''} judged"
+    text = f"holds on {count[claims.REPLICATES]} of {over}"
+    for kind, word in ((claims.PARTLY, "partly"), (claims.FAILS, "fails")):
+        if count[kind]:
+            text += f", {word} on {count[kind]}"
+    return "; ".join([text, *apart])

@@ -32,6 +32,42 @@ def test_estimate_is_rounded_to_the_ci_and_uses_a_true_minus():
     assert precision.with_ci(-0.0001, -0.0004, 0.0002) == "−0.00010 [−0.00040, 0.00020]"
 
 
+def test_a_zero_width_ci_is_printed_to_three_significant_digits():
+    assert precision.with_ci(0.0, 0.0, 0.0) == "0 [0, 0]"
+    assert precision.with_ci(1e-17, -1e-17, 2e-17) == "0 [0, 0]"  # rounding, not a width
+    assert precision.with_ci(0.5, 0.5, 0.5 + 1e-16) == "0.5 [0.5, 0.5]"
+    assert precision.with_ci(-1234.5678, -1234.5678, -1234.5678) == "−1235 [−1235, −1235]"
+    assert precision.with_ci(0.25, 0.2, 0.3) == "0.250 [0.200, 0.300]"  # a true width
+
+
+def test_a_signed_estimate_shows_its_plus():
+    assert precision.with_ci(12.7, 3.05, 22.37, sign=True) == "+12.7 [3.0, 22.4]"
+    assert precision.with_ci(0.001, -0.5, 0.5, sign=True) == "0.00 [−0.50, 0.50]"
+
+
+def test_the_judges_tables_are_rounded_to_each_rows_ci():
+    frame = pd.DataFrame(
+        {
+            "metric": ["a", "b"],
+            "diff_mean": [0.0, -12.716775],
+            "ci_low": [0.0, -22.059103],
+            "ci_high": [1e-18, -3.374448],
+            "p_holm": [1.0, 0.01],
+        }  # fmt: skip
+    )
+    html = str(report.plain_table(frame))
+    assert "0.000000" not in html and "<td>0</td>" in html
+    assert "<td>−12.7</td>" in html and "<td>−22.1</td>" in html and "<td>−3.4</td>" in html
+
+
+def test_the_judges_prose_rounds_to_the_ci():
+    row = pd.Series(
+        {"metric": "stagnant_fraction", "target": "ls_q", "other": "q", "diff_mean": 0.0,
+         "ci_low": -1e-17, "ci_high": 1e-17, "p_holm": 1.0, "outcome": "no significant difference"}
+    )  # fmt: skip
+    assert "ls_q − q = 0 [0, 0]," in claims._describe(row)
+
+
 def test_p_values_have_two_digits_or_a_bound():
     assert precision.p_value(0.0004) == "< 0.001"
     assert precision.p_value(0.66666) == "0.67"
@@ -157,6 +193,25 @@ def test_rule_gist_is_what_is_measured_and_how_it_decides():
     assert len(gist) < len(rule)
 
 
+@pytest.mark.parametrize(
+    ("verdicts", "line"),
+    [
+        (["replicates", "partly replicates", "does not replicate"],
+         "holds on 1 of 3 tasks, partly on 1, fails on 1"),
+        (["replicates", "replicates"], "holds on 2 of 2 tasks"),
+        (["replicates", claims.NOT_TESTABLE, "does not replicate"],
+         "holds on 1 of the 2 learnable tasks, fails on 1; not testable on 1 (the target does "
+         "not learn)"),
+        ([claims.NOT_TESTABLE, claims.NOT_TESTABLE],
+         "judged on none of its 2 tasks: not testable on 2 (the target does not learn)"),
+        (["does not replicate", claims.NOT_RUN], "holds on 0 of the 1 task judged, fails on 1; "
+         "not run yet on 1"),
+    ],
+)  # fmt: skip
+def test_a_family_line_counts_its_tasks_and_never_a_non_learner_as_failing(verdicts, line):
+    assert summary.family_tally(verdicts) == line
+
+
 def test_robustness_line_only_with_the_studys_counts():
     verdict = claims.Verdict(claims.PARTLY, "s", "r")
     assert summary.robustness_text(verdict) == ""
@@ -210,26 +265,97 @@ def test_curve_figures_are_legible_at_print_width(log_time):
     figures.plt.close(fig)
 
 
-def test_forest_plot_has_one_row_per_effect_each_centred_on_the_no_effect_line():
-    effects = pd.DataFrame(
-        {
-            "label": ["1. final regret", "2. reward", "3. stuck"],
-            "effect": [1.0, -30.0, 0.2],
-            "ci_low": [0.5, -40.0, -0.1],
-            "ci_high": [1.5, -20.0, 0.5],
-            "significant": [True, True, False],
-        }
-    )
+def forest_effects(n_families=3, tasks=2, rows_per_task=2, verdict="replicates"):
+    rows = []
+    for f in range(n_families):
+        for t in range(tasks):
+            for r in range(rows_per_task):
+                effect = (f - 1) * 0.8 + 0.1 * r
+                rows.append(
+                    {
+                        "family": f"{f + 1}. claim {f + 1}",
+                        "task": f"task {t}" if tasks > 1 else "",
+                        "label": f"measure {r} vs baseline",
+                        "effect": effect,
+                        "ci_low": effect - 0.5,
+                        "ci_high": effect + 0.5 + 5.0 * (f == 2 and r == 1),  # off the axis
+                        "text": f"{effect * 10:.1f} [{effect * 10 - 5:.1f}, {f}.{t}.{r}]",
+                        "significant": r == 0,
+                        "verdict": verdict,
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def forest_texts(fig):
+    return {t.get_text(): t for t in texts_of(fig)}
+
+
+def test_forest_plot_puts_every_effect_on_one_scale_with_its_raw_effect_on_its_row():
+    effects = forest_effects()
     fig = figures.forest_plot(effects)
-    rows = [ax for ax in fig.axes if ax.get_yticklabels()]
-    assert [ax.get_yticklabels()[0].get_text() for ax in rows] == list(effects["label"])
-    for ax, row in zip(rows, effects.itertuples(), strict=True):
-        low, high = ax.get_xlim()
-        assert low == pytest.approx(-high)  # zero in the middle of every row
-        assert low < row.ci_low and row.ci_high < high
-        assert any(np.allclose(line.get_xdata(), 0) for line in ax.get_lines())
+    (ax,) = fig.axes  # one scale for every row
+    low, high = ax.get_xlim()
+    assert low == pytest.approx(-high) and high == figures.FOREST_CAP_SD  # one row runs off
+    assert any(np.allclose(line.get_xdata(), 0) for line in ax.get_lines())  # zero line
+    texts = forest_texts(fig)
+    # group labels: each family once, each task once per family
+    assert all(f"{f}. claim {f}" in texts for f in (1, 2, 3))
+    assert sum(t.get_text() == "task 0" for t in texts_of(fig)) == 3
+    # each raw effect is printed on its row: at the height of its marker
+    markers = [line for line in ax.get_lines() if line.get_marker() == "o"]
+    assert len(markers) == len(effects)
+    renderer = fig.canvas.get_renderer()
+    for marker, row in zip(markers, effects.itertuples(), strict=True):
+        _, y_marker = ax.transData.transform((0, marker.get_ydata()[0]))
+        box = texts[row.text].get_window_extent(renderer)
+        assert box.y0 < y_marker < box.y1, row.text
+        assert box.x0 > ax.get_window_extent(renderer).x1  # in a column right of the scale
+        filled = marker.get_markerfacecolor() != "white"
+        assert filled == row.significant
+    arrows = [line for line in ax.get_lines() if line.get_marker() == ">"]
+    assert len(arrows) == 2  # family 3, measure 1, on both tasks: cut at the axis' end
     assert min(t.get_fontsize() for t in texts_of(fig)) >= figures.MIN_FONT_PT
+    labels = [texts[t] for t in texts if t.startswith("measure")]
+    assert max(t.get_window_extent(renderer).x1 for t in labels) < (
+        ax.get_window_extent(renderer).x0
+    )
     figures.plt.close(fig)
+
+
+def test_forest_markers_take_their_claims_verdict_colour():
+    for verdict in ("replicates", "does not replicate", claims.NOT_TESTABLE):
+        fig = figures.forest_plot(forest_effects(1, 1, 1, verdict))
+        (marker,) = [line for line in fig.axes[0].get_lines() if line.get_marker() == "o"]
+        assert marker.get_color() == figures.verdict_colour(verdict)
+        figures.plt.close(fig)
+    assert figures.verdict_colour("replicates") != figures.verdict_colour("does not replicate")
+
+
+def test_a_long_forest_plot_is_split_into_printed_pages_on_one_scale():
+    effects = forest_effects(n_families=6, tasks=3, rows_per_task=4)  # 72 rows
+    pages = figures.forest_plots(effects)
+    assert len(pages) > 1
+    for fig in pages:
+        width, height = fig.get_size_inches()
+        assert width == figures.MAX_WIDTH_IN and height <= figures.MAX_PRINT_HEIGHT_IN
+        assert fig.axes[0].get_xlim() == pages[0].axes[0].get_xlim()
+    drawn = sum(sum(line.get_marker() == "o" for line in fig.axes[0].get_lines()) for fig in pages)
+    assert drawn == len(effects)
+    for fig in pages:
+        figures.plt.close(fig)
+    # every page starts at a family's label; a family longer than a page at a task's
+    lines = figures.forest_lines(effects)
+    for page in figures.forest_pages(lines, per_page=20):
+        assert page[0]["kind"] == "family"
+        assert sum(line["height"] for line in page) <= 20
+    long_family = figures.forest_lines(forest_effects(1, 4, 6))
+    split = figures.forest_pages(long_family, per_page=20)
+    assert [p[0]["text"] for p in split[1:]] == ["1. claim 1 (continued)"] * (len(split) - 1)
+    assert all(p[1]["kind"] == "task" for p in split)
+    few = figures.forest_plots(effects.head(3))
+    assert len(few) == 1
+    figures.plt.close(few[0])
 
 
 def test_every_figure_an_analysis_must_have_has_its_own_caption():
@@ -304,14 +430,3 @@ def test_the_summary_headline_is_the_first_sentence_without_holm_p():
     assert summary.short_headline(headline) == (
         "Fraction stuck: ls − a = 0.50 [0.00, 1.00]; ls − b = 0.25 [−0.50, 0.75]."
     )
-
-
-def test_a_long_forest_plot_still_fits_a_printed_page():
-    # the paper-scale report has about 15 decisive effects: 0.62-in rows would make the
-    # figure taller than an A4 page (the browser check's print test found it)
-    effects = pd.DataFrame({"label": [f"claim {i}" for i in range(15)], "effect": 1.0,
-                            "ci_low": 0.5, "ci_high": 1.5, "significant": True})  # fmt: skip
-    width, height = figures.forest_plot(effects).get_size_inches()
-    assert width == figures.MAX_WIDTH_IN and height <= figures.MAX_PRINT_HEIGHT_IN
-    short = figures.forest_plot(effects.head(3)).get_size_inches()[1]
-    assert short == pytest.approx(3 * 0.62 + 0.85)  # few rows keep their full height
