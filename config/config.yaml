@@ -136,13 +136,14 @@ experiments:
     tuning:
       # the rule, declared before anything runs: the best mean learning reward (mean
       # reward over the learning episodes, a summary of lsq.stats) over the tuning trials
-      select: {metric: learning_reward}
+      select: &tuning_rule {metric: learning_reward}
       # one job per group: its candidates run in one process, and those that differ only
       # in numbers in one engine (lsq.td.learn.run_chunks), sharing its per-step overhead
       # (a 10-trial job paid 46 us of CPU per trial-step, a 50-trial one 36); 7 engines
       # and 4 jobs, not 24 (docs/performance.md)
       stack: true
-      groups:
+      # every task's equal tuning tries these candidates (the YAML anchor: one list)
+      groups: &tuning_groups
         q_egreedy:
           base: [agent=q_egreedy]
           grid: {agent.epsilon: [0.05, 0.1, 0.2], agent.alpha: [0.1, 0.3]}
@@ -332,6 +333,87 @@ experiments:
       # about 4 CPU minutes at the measured 9 us per trial-step (docs/acrobot.md, "Cost")
       # 50 trials (100 took 480 s of job time in a 48-minute DAG; docs/performance.md)
       paper: {trials: 50, chunk: 50, trial: [task.episodes=30]}
+
+  acrobot_v1:
+    description: >-
+      Sutton and Barto's acrobot as gymnasium ships it (Acrobot-v1): -1 per 0.2-s step
+      until the tip rises one link length above the pivot, at most 500 steps, a random
+      start near hanging in every episode; the main experiment's agents at their defaults
+      and with this task's own equal tuning (acrobot_v1_tuning).  Nobody here wrote it,
+      and tabular Q-learning is known to learn it (docs/acrobot_v1.md).
+    analysis: acrobot_v1
+    seed: 20130401
+    target: [ls_q, ls_q_tuned]
+    # the task's learnability criterion, declared before any agent was compared: this
+    # condition's learning gain over the random first episode has a 95% CI above zero and
+    # it reaches the goal in at least this fraction of the last 10 episodes (the report)
+    learnable: {agent: q_egreedy_tuned, success_last_10: 0.8}
+    # two greedy evaluation episodes, halfway and at the end (claim 3's second measure)
+    trial: [task=acrobot_v1, task.greedy_evaluations=2]
+    conditions:
+      q_egreedy: [agent=q_egreedy]
+      q_softmax: [agent=q_softmax]
+      ls_q: [agent=ls_q]
+      ucb_q: [agent=ucb_q]
+      q_egreedy_tuned: {tuned: acrobot_v1_tuning, group: q_egreedy}
+      q_softmax_tuned: {tuned: acrobot_v1_tuning, group: q_softmax}
+      ls_q_tuned: {tuned: acrobot_v1_tuning, group: ls_q}
+      ucb_q_tuned: {tuned: acrobot_v1_tuning, group: ucb_q}
+    scales:
+      smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100]}
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=60]}
+      paper: {trials: 50, chunk: 50, trial: [task.episodes=300]}
+
+  acrobot_v1_tuning:
+    description: >-
+      Equal tuning on Acrobot-v1: swing_tuning's candidates and rule, on tuning trials of
+      this task (a seed no evaluation experiment uses).
+    analysis: task_tuning
+    seed: 20130490
+    trial: [task=acrobot_v1]
+    tuning: {select: *tuning_rule, stack: true, groups: *tuning_groups}
+    scales:
+      smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=100]}
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=40]}
+      paper: {trials: 10, chunk: 10, trial: [task.episodes=200]}
+
+  cartpole:
+    description: >-
+      dm_control's cartpole swing-up (suite.cartpole swingup, model and dense reward as
+      installed): 1000 steps of 0.01 s from the suite's hanging start; the main
+      experiment's agents at their defaults and with this task's own equal tuning
+      (cartpole_tuning) (docs/cartpole.md).
+    analysis: cartpole
+    seed: 20130501
+    target: [ls_q, ls_q_tuned]
+    learnable: {agent: q_egreedy_tuned}
+    trial: [task=cartpole, task.greedy_evaluations=2]
+    conditions:
+      q_egreedy: [agent=q_egreedy]
+      q_softmax: [agent=q_softmax]
+      ls_q: [agent=ls_q]
+      ucb_q: [agent=ucb_q]
+      q_egreedy_tuned: {tuned: cartpole_tuning, group: q_egreedy}
+      q_softmax_tuned: {tuned: cartpole_tuning, group: q_softmax}
+      ls_q_tuned: {tuned: cartpole_tuning, group: ls_q}
+      ucb_q_tuned: {tuned: cartpole_tuning, group: ucb_q}
+    scales:
+      smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=20]}
+      paper: {trials: 50, chunk: 50, trial: [task.episodes=60]}
+
+  cartpole_tuning:
+    description: >-
+      Equal tuning on the cartpole swing-up: swing_tuning's candidates and rule, on tuning
+      trials of this task (a seed no evaluation experiment uses).
+    analysis: task_tuning
+    seed: 20130590
+    trial: [task=cartpole]
+    tuning: {select: *tuning_rule, stack: true, groups: *tuning_groups}
+    scales:
+      smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=15]}
+      paper: {trials: 10, chunk: 10, trial: [task.episodes=40]}
 
 # The paper's claims (METHODS.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.

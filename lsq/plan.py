@@ -224,6 +224,12 @@ class Experiment:
                 f"experiment {self.name!r}: calibration_agent={agent!r} is not one of its "
                 f"conditions {sorted(self.conditions)}"
             )
+        learnable = self.spec.get("learnable", {}).get("agent")
+        if learnable is not None and learnable not in self.conditions:
+            raise ConfigError(
+                f"experiment {self.name!r}: learnable.agent={learnable!r} is not one of its "
+                f"conditions {sorted(self.conditions)}"
+            )
         batch = self.spec.get("batch", 1)
         if batch != "all" and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
             raise ConfigError(

@@ -86,6 +86,17 @@ def at_last(column: str, fraction: float = 0.0) -> Callable[[pd.DataFrame], pd.S
     return compute
 
 
+def at_last_episodes(column: str, count: int) -> Callable[[pd.DataFrame], pd.Series]:
+    """Return a summary: the mean of ``column`` per trial over its last ``count`` episodes
+    (all of them if it has fewer)."""
+
+    def compute(rows: pd.DataFrame) -> pd.Series:
+        times = np.sort(rows["episode"].unique())
+        return rows[rows["episode"].isin(times[-count:])].groupby("trial")[column].mean()
+
+    return compute
+
+
 def last_evaluated(column: str) -> Callable[[pd.DataFrame], pd.Series]:
     """Return a summary: per trial, ``column`` at the last episode where it is not NaN
     (the last greedy evaluation); NaN for a trial, or a table, without one."""
@@ -247,6 +258,19 @@ ACROBOT_SUMMARIES = (
     *_LOOP_SUMMARIES,
     Summary("greedy_success", False, last_evaluated("greedy_success"), tested=False),
 )
+# The standard tasks with a goal (gymnasium's Acrobot-v1, dm_control's cartpole swing-up):
+# the acrobot's summaries, and the success rate over the last 10 episodes (the
+# learnability criterion's, docs/acrobot_v1.md); Acrobot-v1 adds its episodes' lengths.
+SUCCESS_WINDOW = 10
+GOAL_SUMMARIES = (
+    *ACROBOT_SUMMARIES,
+    Summary("success_last_10", False, at_last_episodes("success", SUCCESS_WINDOW), tested=False),
+)
+EPISODIC_SUMMARIES = (
+    *GOAL_SUMMARIES,
+    Summary("learning_steps", True, learning_mean("steps"), tested=False),
+    Summary("final_steps", True, at_last("steps", FINAL_FRACTION), tested=False),
+)
 ANALYSES = {
     "bandit": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "problem"),
     "bandit_grid": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "experiment"),
@@ -267,8 +291,27 @@ ANALYSES = {
         "problem",
         sparse_curves=("greedy_stagnant", "greedy_success"),
     ),
+    # Acrobot-v1: the learning curve is steps per episode, as Sutton and Barto plot it
+    "acrobot_v1": Analysis(
+        "episode",
+        ("steps", "reward", "success", "stagnant", "q_change"),
+        EPISODIC_SUMMARIES,
+        False,
+        "problem",
+        sparse_curves=("greedy_stagnant", "greedy_success"),
+    ),
+    "cartpole": Analysis(
+        "episode",
+        ("reward", "success", "stagnant", "q_change"),
+        GOAL_SUMMARIES,
+        False,
+        "problem",
+        sparse_curves=("greedy_stagnant", "greedy_success"),
+    ),
     # equal tuning (lsq.tuning): every candidate's summaries; no target, so no tests
     "swing_tuning": Analysis("episode", ("reward",), SWING_SUMMARIES, False, "experiment"),
+    # the same on any lockstep task: the summaries every domain's table has
+    "task_tuning": Analysis("episode", ("reward",), _LEARNING_SUMMARIES, False, "experiment"),
     # robustness (lsq.robustness): LS-Q variants x domain variants against the tuned
     # baselines, paired by trial there (same seed, same random first episode)
     "swing_robustness": Analysis("episode", ("reward",), SWING_SUMMARIES, True, "experiment"),

@@ -87,7 +87,8 @@ properties:
       properties:
         description: {type: string}
         analysis:
-          enum: [bandit, bandit_grid, swing, swing_sensitivity, swing_tuning, swing_robustness, acrobot]
+          enum: [bandit, bandit_grid, swing, swing_sensitivity, swing_tuning, swing_robustness, acrobot,
+            acrobot_v1, cartpole, task_tuning]
         seed: {type: integer, minimum: 0}
         target:
           description: the condition (or conditions) compared against every other one
@@ -109,6 +110,17 @@ properties:
           description: >-
             the condition (tuned or not) whose epsilon-greedy agent the domain calibration's
             criterion 5 runs (default: lsq.swing.calibrate.CRITERION_5_AGENT)
+        learnable:
+          type: object
+          description: >-
+            the task's learnability criterion (the report): the condition `agent`'s
+            learning gain over the random first episode has a 95% CI above zero, and, if
+            given, its success rate over the last 10 episodes is at least success_last_10
+          required: [agent]
+          additionalProperties: false
+          properties:
+            agent: {$ref: "#/$defs/name"}
+            success_last_10: {type: number, minimum: 0, maximum: 1}
         trial: {$ref: "#/$defs/overrides"}
         problems: {$ref: "#/$defs/named_overrides"}
         sweep:
