@@ -299,40 +299,25 @@ experiments:
 
   acrobot:
     description: >-
-      A second domain that nobody here wrote: dm_control's own acrobot (the suite's model,
-      physics and swingup reward), the main experiment's agents at their defaults, 1000-step
-      episodes, the first uniformly random; from hanging still (the paper's protocol: claims
-      2 and 3 on the acrobot are judged there) and from the suite's random initial state.
+      A negative control: dm_control's own acrobot (the suite's model, physics and
+      swingup reward) from hanging still, the paper's protocol.  There the suite's reward
+      (a tolerance of the tip's distance to a target above the pivot) stays below 1e-11
+      for any motion the arms can make from hanging, so it gives a tabular learner no
+      signal: the report shows every agent's reward beside the random level, and no
+      claim is judged on it (docs/acrobot.md).
     analysis: acrobot
     seed: 20130301
-    target: ls_q
-    # two greedy evaluation episodes, halfway and at the end (claim 3's second measure)
-    trial: [task=acrobot, task.greedy_evaluations=2]
-    problems:
-      hanging: [task.initial_state=hanging]  # the paper's protocol
-      suite_start: [task.initial_state=random]  # the suite's: uniform angles, at rest
-    # both problems in one job per condition: 8 jobs, not 16 of a few seconds' start-up each
-    batch: all
+    trial: [task=acrobot, task.initial_state=hanging]
     conditions:
-      # the untuned defaults, and each agent's configuration selected by swing_tuning on
-      # the giant swing (issue 14: "the tuned configurations of the LS-Q issue"): a test of
-      # whether the giant swing's tuning carries over; an acrobot tuning experiment of its
-      # own is not in the paper DAG's budget
       q_egreedy: [agent=q_egreedy]
       q_softmax: [agent=q_softmax]
       ls_q: [agent=ls_q]
       ucb_q: [agent=ucb_q]
-      q_egreedy_tuned: {tuned: swing_tuning, group: q_egreedy}
-      q_softmax_tuned: {tuned: swing_tuning, group: q_softmax}
-      ls_q_tuned: {tuned: swing_tuning, group: ls_q}
-      ucb_q_tuned: {tuned: swing_tuning, group: ucb_q}
     scales:
-      smoke: {trials: 4, chunk: 4, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 8, chunk: 8, trial: [task.episodes=6]}
-      # 100 trials x 30 episodes (+2 greedy) per problem, one job per (problem, condition):
-      # about 4 CPU minutes at the measured 9 us per trial-step (docs/acrobot.md, "Cost")
-      # 50 trials (100 took 480 s of job time in a 48-minute DAG; docs/performance.md)
-      paper: {trials: 50, chunk: 50, trial: [task.episodes=30]}
+      smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
+      quick: {trials: 4, chunk: 4, trial: [task.episodes=4]}
+      # 20 trials x 20 episodes: enough to show a reward that never leaves 1e-11
+      paper: {trials: 20, chunk: 20, trial: [task.episodes=20]}
 
   acrobot_v1:
     description: >-
