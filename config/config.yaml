@@ -465,31 +465,92 @@ claims:
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
     robustness: swing_robustness
-  # Claims 2 and 3 again on dm_control's acrobot (issue 14), the same judges on a task whose
-  # model, reward and dynamics we did not choose; the first success (tip held in the
-  # target) times them instead of the first giant swing; judged on the paper's protocol
-  # (from hanging still: problem hanging), the suite's start is in the report beside them.
-  ls_q_learns_faster_acrobot:
-    statement: >-
-      LS-Q learns faster than Q-learning on dm_control's acrobot (swingup reward per 1000
-      steps over time).
+  # Claims 2, 3, 5 and 6 again on two standard tasks that nobody here wrote and where
+  # tabular Q-learning is known to learn: the same judges; the first success (the goal
+  # reached) times them instead of the first giant swing.  The summary says, per family,
+  # on how many of the three tasks each holds.  dm_control's acrobot judges no claim: it is
+  # the negative control (its experiment's description).
+  ls_q_learns_faster_acrobot_v1:
+    statement: LS-Q learns faster than Q-learning on gymnasium's Acrobot-v1 (steps to the goal per episode).
     family: ls_q_learns_faster
-    task: dm_control acrobot
+    task: Acrobot-v1
     judge: swing_learns_faster
-    experiments: [acrobot]
+    experiments: [acrobot_v1]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
-    problem: hanging
     first: first_success_episode
-  ls_q_avoids_stagnant_loops_acrobot:
+  ls_q_avoids_stagnant_loops_acrobot_v1:
     statement: >-
       Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
-      dm_control's acrobot (fraction of trials stuck, time to first success).
+      gymnasium's Acrobot-v1 (fraction of trials stuck, time to first success).
     family: ls_q_avoids_stagnant_loops
-    task: dm_control acrobot
+    task: Acrobot-v1
     judge: swing_avoids_stagnant_loops
-    experiments: [acrobot]
+    experiments: [acrobot_v1]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
-    problem: hanging
+    first: first_success_episode
+  ls_q_learns_faster_tuned_acrobot_v1:
+    statement: >-
+      LS-Q learns faster than Q-learning on gymnasium's Acrobot-v1, each with its
+      configuration from equal tuning on that task (acrobot_v1_tuning).
+    family: ls_q_learns_faster_tuned
+    task: Acrobot-v1
+    judge: swing_learns_faster
+    experiments: [acrobot_v1]
+    target: ls_q_tuned
+    baselines: [q_egreedy_tuned, q_softmax_tuned]
+    first: first_success_episode
+  ls_q_avoids_stagnant_loops_tuned_acrobot_v1:
+    statement: >-
+      Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
+      gymnasium's Acrobot-v1, each with its configuration from equal tuning on that task.
+    family: ls_q_avoids_stagnant_loops_tuned
+    task: Acrobot-v1
+    judge: swing_avoids_stagnant_loops
+    experiments: [acrobot_v1]
+    target: ls_q_tuned
+    baselines: [q_egreedy_tuned, q_softmax_tuned]
+    first: first_success_episode
+  ls_q_learns_faster_cartpole:
+    statement: LS-Q learns faster than Q-learning on dm_control's cartpole swing-up (dense reward per episode).
+    family: ls_q_learns_faster
+    task: cartpole swing-up
+    judge: swing_learns_faster
+    experiments: [cartpole]
+    target: ls_q
+    baselines: [q_egreedy, q_softmax]
+    first: first_success_episode
+  ls_q_avoids_stagnant_loops_cartpole:
+    statement: >-
+      Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
+      dm_control's cartpole swing-up (fraction of trials stuck, time to first success).
+    family: ls_q_avoids_stagnant_loops
+    task: cartpole swing-up
+    judge: swing_avoids_stagnant_loops
+    experiments: [cartpole]
+    target: ls_q
+    baselines: [q_egreedy, q_softmax]
+    first: first_success_episode
+  ls_q_learns_faster_tuned_cartpole:
+    statement: >-
+      LS-Q learns faster than Q-learning on dm_control's cartpole swing-up, each with its
+      configuration from equal tuning on that task (cartpole_tuning).
+    family: ls_q_learns_faster_tuned
+    task: cartpole swing-up
+    judge: swing_learns_faster
+    experiments: [cartpole]
+    target: ls_q_tuned
+    baselines: [q_egreedy_tuned, q_softmax_tuned]
+    first: first_success_episode
+  ls_q_avoids_stagnant_loops_tuned_cartpole:
+    statement: >-
+      Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
+      dm_control's cartpole swing-up, each with its configuration from equal tuning on that task.
+    family: ls_q_avoids_stagnant_loops_tuned
+    task: cartpole swing-up
+    judge: swing_avoids_stagnant_loops
+    experiments: [cartpole]
+    target: ls_q_tuned
+    baselines: [q_egreedy_tuned, q_softmax_tuned]
     first: first_success_episode

@@ -831,3 +831,55 @@ def robustness(claim: dict, evidence: dict[str, Evidence], verdict: Verdict) -> 
         }
     counts = study.claim_counts(found.robustness, judge_name)
     return counts if counts is not None else f"robustness study {source} has no rows"
+
+
+def learnability(spec: dict, final: pd.DataFrame) -> dict | None:
+    """Return a task's learnability criterion judged from its experiment's ``final``
+    table (``spec``: the experiment's ``learnable`` entry), or None without one.
+
+    The criterion, declared in the config before any agent is compared: the condition
+    ``spec["agent"]`` (tuned epsilon-greedy Q-learning) learns, meaning its learning gain
+    over the random first episode (``gain_over_random``, per trial) has a 95% CI above
+    zero; with ``success_last_10``, also its mean success rate over the last 10 episodes
+    reaches that fraction.  ``random_reward`` is the random-action level.
+    """
+    if not spec:
+        return None
+    agent = spec["agent"]
+    rows = final[final["condition"] == agent].set_index("metric") if len(final) else final
+    needed = ["gain_over_random", "random_reward", "learning_reward"]
+    threshold = spec.get("success_last_10")
+    if threshold is not None:
+        needed.append("success_last_10")
+    missing = [m for m in needed if m not in getattr(rows, "index", [])]
+    if missing:
+        return {"agent": agent, "passed": None, "text": f"not measured ({', '.join(missing)})"}
+
+    def number(metric: str) -> str:
+        row = rows.loc[metric]
+        return precision.with_ci(row["mean"], row["ci_low"], row["ci_high"])
+
+    gain = rows.loc["gain_over_random"]
+    learns = bool(gain["ci_low"] > 0)
+    parts = [
+        f"random-action level (the first episode) {number('random_reward')}",
+        f"learning reward {number('learning_reward')}",
+        f"gain over random {number('gain_over_random')} "
+        f"({'CI above zero' if learns else 'CI not above zero'})",
+    ]
+    passed = learns
+    if threshold is not None:
+        success = rows.loc["success_last_10"]
+        reached = bool(success["mean"] >= threshold)
+        passed &= reached
+        parts.append(
+            f"success over the last 10 episodes {number('success_last_10')} "
+            f"({'at least' if reached else 'below'} {threshold:g})"
+        )
+    trials = int(gain["n"])
+    return {
+        "agent": agent,
+        "trials": trials,
+        "passed": passed,
+        "text": f"{agent}, {trials} trials: " + "; ".join(parts) + ".",
+    }

@@ -94,11 +94,12 @@ LABELS = {
     "regret": "cumulative regret",
     "accuracy": "accuracy (best-arm rate)",
     "step": "pulls",
-    "episode": "learning time [/1000 steps]",
-    "reward": "total reward per 1000 steps",
+    "episode": "episode",
+    "reward": "total reward per episode",
+    "steps": "steps per episode",
     "rotations": "full rotations per 1000 steps",
     "stagnant": "fraction of trials in a stagnant loop",
-    "success": "fraction of trials with a success (tip held in the target)",
+    "success": "fraction of trials with a success (the goal reached)",
     "q_change": "mean |ΔQ| per step",
 }
 
@@ -263,17 +264,20 @@ def bandit_grid_figures(
     save(grid_heatmap(table, stats["tests"]), outdir, "grid_heatmap")
 
 
-def learning_curves(table: pd.DataFrame, stats: dict[str, pd.DataFrame]) -> plt.Figure:
-    """Return the paper's Fig. 4: reward per 1000 steps, a typical trial and the mean."""
+def learning_curves(
+    table: pd.DataFrame, stats: dict[str, pd.DataFrame], metric: str = "reward"
+) -> plt.Figure:
+    """Return the paper's Fig. 4: ``metric`` per episode (the reward per 1000 steps; the
+    steps per episode on Acrobot-v1), a typical trial and the mean."""
     typical = typical_trials(stats["trials"])
-    curves = stats["curves"][stats["curves"]["metric"] == "reward"]
+    curves = stats["curves"][stats["curves"]["metric"] == metric]
     conditions = list(dict.fromkeys(curves["condition"]))
     fig, (left, right) = plt.subplots(1, 2, figsize=(MAX_WIDTH_IN, 3.4), sharey=True)
     for condition in conditions:
         rows = table[(table["condition"] == condition) & (table["trial"] == typical[condition])]
         left.plot(
             rows["episode"],
-            rows["reward"],
+            rows[metric],
             label=f"{condition} (trial {typical[condition]})",
             **line_style(condition),
         )
@@ -293,7 +297,7 @@ def learning_curves(table: pd.DataFrame, stats: dict[str, pd.DataFrame]) -> plt.
     for ax in (left, right):
         ax.set_xlabel(LABELS["episode"])
         ax.legend(fontsize=MIN_FONT_PT)
-    left.set_ylabel(LABELS["reward"])
+    left.set_ylabel(LABELS.get(metric, metric))
     fig.tight_layout()
     return fig
 
@@ -547,25 +551,42 @@ def swing_figures(
 PROBLEM_SEPARATOR = "__"
 
 
-def acrobot_figures(
-    table: pd.DataFrame, stats: dict[str, pd.DataFrame], outdir: Path, extra: dict
+def goal_task_figures(
+    table: pd.DataFrame,
+    stats: dict[str, pd.DataFrame],
+    outdir: Path,
+    extra: dict,
+    *,
+    learning_metric: str = "reward",
 ) -> None:
-    """Write dm_control's acrobot's Fig. 4 analogue (learning curves), the success curve,
-    the first success, the stagnant loops and the Q changes, for each problem (the first
-    problem's under the plain names, the others' as <name>__<problem>)."""
+    """Write the Fig. 4 analogue of a task with a goal (learning curves of
+    ``learning_metric``), the success curve, the first success, the stagnant loops and the
+    Q changes, for each problem (the first problem's under the plain names, the others' as
+    <name>__<problem>): dm_control's acrobot and cartpole, gymnasium's Acrobot-v1."""
     problems = list(dict.fromkeys(table["problem"]))
     for i, problem in enumerate(problems):
         suffix = "" if i == 0 else f"{PROBLEM_SEPARATOR}{problem}"
         rows = table[table["problem"] == problem]
         mine = {k: (v[v["problem"] == problem] if "problem" in v else v) for k, v in stats.items()}
-        save(learning_curves(rows, mine), outdir, f"learning_curve{suffix}")
+        save(learning_curves(rows, mine, learning_metric), outdir, f"learning_curve{suffix}")
         save(condition_curves(mine["curves"], "success"), outdir, f"success{suffix}")
-        label = "episode of the first success (tip held in the target)"
+        label = "episode of the first success (the goal reached)"
         figure = first_swing_ecdf(mine, "first_success_episode", label)
         save(figure, outdir, f"first_success{suffix}")
         save(stagnant_figure(mine["curves"]), outdir, f"stagnant_loops{suffix}")
         figure = condition_curves(mine["curves"], "q_change", log=True)
         save(figure, outdir, f"q_change{suffix}")
+
+
+def acrobot_figures(table, stats, outdir: Path, extra: dict) -> None:
+    """Write dm_control's acrobot's and the cartpole's figures (``goal_task_figures``)."""
+    goal_task_figures(table, stats, outdir, extra)
+
+
+def acrobot_v1_figures(table, stats, outdir: Path, extra: dict) -> None:
+    """Write Acrobot-v1's figures: the learning curve is steps per episode, as Sutton and
+    Barto plot it (``goal_task_figures``)."""
+    goal_task_figures(table, stats, outdir, extra, learning_metric="steps")
 
 
 def sensitivity_heatmaps(final: pd.DataFrame, settings: pd.DataFrame, metric: str) -> plt.Figure:
@@ -924,6 +945,8 @@ def expected_figures(analysis: str, conditions: list[str]) -> list[str]:
         "swing_sensitivity": ("sensitivity_final_reward", "sensitivity_learning_reward"),
         "swing_robustness": ("specification_curve_learning_reward",),
         "acrobot": ("learning_curve", "first_success", "stagnant_loops"),
+        "acrobot_v1": ("learning_curve", "first_success", "stagnant_loops"),
+        "cartpole": ("learning_curve", "first_success", "stagnant_loops"),
     }
     names = [f"{name}.png" for name in fixed.get(analysis, ())]
     for pattern in per_condition.get(analysis, ()):
@@ -939,6 +962,9 @@ FIGURES: dict[str, Callable[[pd.DataFrame, dict[str, pd.DataFrame], Path, dict],
     "swing_tuning": swing_tuning_figures,
     "swing_robustness": swing_robustness_figures,
     "acrobot": acrobot_figures,
+    "acrobot_v1": acrobot_v1_figures,
+    "cartpole": acrobot_figures,
+    "task_tuning": swing_tuning_figures,
 }
 NEEDS_TRAJECTORIES = {"swing"}
 

@@ -46,12 +46,18 @@ LONG_TABLE = 8  # evidence tables longer than this many rows start collapsed
 # judge -> (analysis, figure) of the figures that decide it, in the order shown.
 DECIDING = {
     "bandit_target_vs_baseline": (("bandit_grid", "grid_heatmap"), ("bandit", "regret_log")),
-    "swing_learns_faster": (("swing", "learning_curve"), ("acrobot", "learning_curve")),
+    "swing_learns_faster": (
+        ("swing", "learning_curve"),
+        ("acrobot_v1", "learning_curve"),
+        ("cartpole", "learning_curve"),
+    ),
     "swing_avoids_stagnant_loops": (
         ("swing", "stagnant_loops"),
         ("swing", "giant_swing"),
-        ("acrobot", "stagnant_loops"),
-        ("acrobot", "first_success"),
+        ("acrobot_v1", "stagnant_loops"),
+        ("acrobot_v1", "first_success"),
+        ("cartpole", "stagnant_loops"),
+        ("cartpole", "first_success"),
     ),
     "swing_needs_no_tuning": (("swing_sensitivity", "sensitivity_final_reward"),),
 }
@@ -586,6 +592,7 @@ def build(args: argparse.Namespace) -> str:
                     if not stem.startswith("motion_") and stem not in shown_with_motion
                 ],
                 "motion": motion,
+                "learnable": claims.learnability(experiment.spec.get("learnable"), stats["final"]),
                 "calibration": calibration_of(results, name, stats["trials"])
                 if analysis == "swing"
                 else None,
@@ -593,7 +600,7 @@ def build(args: argparse.Namespace) -> str:
                 "final": compact_final(stats["final"]),
                 "final_rows": len(stats["final"]),
                 "levelling": claims.levelling(stats["final"])
-                if analysis in ("swing", "swing_sensitivity", "acrobot")
+                if analysis in ("swing", "swing_sensitivity", "acrobot", "acrobot_v1", "cartpole")
                 else "",
                 "tests": compact_tests(stats["tests"]) if not stats["tests"].empty else "",
                 "tests_rows": len(stats["tests"]),

@@ -33,7 +33,14 @@ def swing_experiments():
 # experiment's and the robustness's long jobs and chains (1) start before the short ones
 # (0), which fill the two cores at the end instead of a long job trailing alone (the
 # 48-minute paper DAG ended on one robustness job, started last; docs/performance.md).
-PRIORITY = {"swing_tuning": 2, "swing": 1, "swing_robustness": 1}
+PRIORITY = {
+    "swing_tuning": 2,
+    "task_tuning": 2,
+    "swing": 1,
+    "swing_robustness": 1,
+    "acrobot_v1": 1,
+    "cartpole": 1,
+}
 
 
 def chain_priority(wildcards):
