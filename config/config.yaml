@@ -307,6 +307,8 @@ experiments:
       claim is judged on it (docs/acrobot.md).
     analysis: acrobot
     seed: 20130301
+    # the learnability criterion of the standard tasks, which this control is expected to fail
+    learnable: {agent: q_egreedy}
     trial: [task=acrobot, task.initial_state=hanging]
     conditions:
       q_egreedy: [agent=q_egreedy]

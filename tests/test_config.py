@@ -18,12 +18,16 @@ def small(config: dict, condition: list[str], problem: list[str] | None = None) 
     """Return a one-experiment config whose single condition has ``condition`` overrides.
 
     The experiment is a copy of ``bandit``, or of ``swing`` when the problem's first
-    override is ``task=giant_swing`` (it then replaces the experiment's task).
+    override names a lockstep task (``task=giant_swing``, ``task=acrobot_v1``, ...: it then
+    replaces the experiment's task).
     """
     config = copy.deepcopy(config)
-    name = "swing" if problem and problem[0] == "task=giant_swing" else "bandit"
+    lockstep = bool(problem) and problem[0].startswith("task=") and problem[0] != "task=bandit"
+    name = "swing" if lockstep else "bandit"
     experiment = config["experiments"][name]
     if name == "swing":
+        trial = [o for o in experiment["trial"] if not o.startswith("task=")]
+        experiment["trial"] = [problem[0], *trial]
         problem = problem[1:]
     experiment["conditions"] = {"probe": condition}
     experiment.pop("calibration_agent", None)  # its condition is gone
@@ -64,6 +68,21 @@ BAD_OVERRIDES += [
     (["agent=q_egreedy"], [*SWING, "task.bar_angle_bins=0"], "task.bar_angle_bins=0"),
     (["agent=q_egreedy"], [*SWING, "task.episodes=0"], "task.episodes=0"),
     (["agent=ls"], SWING, "cannot run on task"),
+]
+# The standard tasks: bins < 2, an empty or repeated action set, a step limit below 1.
+ACROBOT_V1, CARTPOLE = ["task=acrobot_v1"], ["task=cartpole"]
+BAD_OVERRIDES += [
+    (["agent=q_egreedy"], [*ACROBOT_V1, "task.theta1_bins=1"], "task.theta1_bins=1"),
+    (["agent=q_egreedy"], [*ACROBOT_V1, "task.dtheta2_bins=0"], "task.dtheta2_bins=0"),
+    (["agent=q_egreedy"], [*ACROBOT_V1, "task.torques=[]"], "task.torques"),
+    (["agent=q_egreedy"], [*ACROBOT_V1, "task.torques=[1.0,1.0]"], "task.torques"),
+    (["agent=q_egreedy"], [*ACROBOT_V1, "task.episode_steps=-5"], "task.episode_steps=-5"),
+    (["agent=q_egreedy"], [*CARTPOLE, "task.angle_bins=1"], "task.angle_bins=1"),
+    (["agent=q_egreedy"], [*CARTPOLE, "task.position_bins=1"], "task.position_bins=1"),
+    (["agent=q_egreedy"], [*CARTPOLE, "task.forces=[]"], "task.forces"),
+    (["agent=q_egreedy"], [*CARTPOLE, "task.forces=[0.0,0.0]"], "task.forces"),
+    (["agent=q_egreedy"], [*CARTPOLE, "task.episode_steps=-1"], "task.episode_steps=-1"),
+    (["agent=ls"], ACROBOT_V1, "cannot run on task"),
 ]
 
 

@@ -60,6 +60,7 @@ class AcrobotV1Domain:
         "greedy_stagnant": "stagnant",
         "greedy_success": "success",
         "greedy_loop_period": "loop_period",
+        "greedy_steps": "steps",
     }
 
     def __init__(self, cfg: AcrobotV1TaskConfig, n_trials: int):
