@@ -20,13 +20,24 @@ leaves the others running (each trial's clock, and the divergence check's expect
 count from its own reset); a domain with ``terminates = True`` fills
 ``outcome.terminal``.
 
+Warm-started solver: ``mujoco.rollout`` starts MuJoCo's constraint solver from zero
+every call (its output rows hold no ``qacc_warmstart``), while dm_control's
+``Environment`` keeps one MjData and so warm-starts it from the previous step's
+acceleration.  The two agree bitwise while no constraint is active (the giant swing, the
+acrobot: no constraint at all), not where one is (the cartpole's end stops).  A domain
+with ``warmstart = True`` is therefore stepped by ``mujoco.batch.Batch`` instead: each
+trial is a persistent mjSTATE_INTEGRATION row (FULLPHYSICS plus warmstart and controls),
+stepped as a loop over one MjData per trial would be, bitwise at any thread count; the
+engine's ``state`` stays the FULLPHYSICS rows, written into the batch's rows before each
+step and read back after it, and a reset (``reset``, ``reset_trials``) runs
+``mj_resetData`` on the reset rows (warmstart zero), as dm_control's reset does.  Without
+the attribute (default False) a domain runs on ``mujoco.rollout`` as described above.
+
 Equivalence: a trial's trajectory is bitwise the one its domain's dm_control
 ``Environment`` produces for the same actions (the domains' tests check the states
-bitwise and the rewards to 1e-12; the cartpole's while its cart is off the rail's end
-stops, see ``lsq.cartpole.engine``: ``mujoco.rollout`` starts the constraint solver cold
-every call), and it does not depend on the other trials of the
-chunk, on the chunk size or on the thread count (each rollout is independent and every
-vectorised operation is elementwise).
+bitwise and the rewards to 1e-12), and it does not depend on the other trials of the
+chunk, on the chunk size or on the thread count (each rollout or batch row is
+independent and every vectorised operation is elementwise).
 """
 
 from __future__ import annotations
@@ -37,12 +48,18 @@ from typing import Protocol
 
 import mujoco
 import numpy as np
-from mujoco import rollout
+from mujoco import batch, rollout
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS.value
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL.value
+# The row of a mujoco.batch.Batch simulation (FULLPHYSICS, warmstart, controls, ...).
+BATCH_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION.value
 # A state this large is diverged (no real swing gets near); MuJoCo itself warns at 1e10.
 MAX_ABS_STATE = 1e6
+# MuJoCo's warnings of a bad state (NaN, Inf or > 1e10 in qpos, qvel, qacc): consecutive.
+BAD_STATE_WARNINGS = slice(
+    mujoco.mjtWarning.mjWARN_BADQPOS.value, mujoco.mjtWarning.mjWARN_BADQACC.value + 1
+)
 # The module of each task's domain: it exposes ``LockstepEngine(cfg, n_trials, threads=)``.
 DOMAINS = {
     "giant_swing": "lsq.swing.engine",
@@ -94,6 +111,8 @@ class Domain(Protocol):
     and fills ``out`` for them; ``observe(state, actions, out)`` fills ``out`` (reward,
     discrete state, angle, ...) from the state rows reached by ``actions``.  ``initial``
     is a domain-specific array of initial positions or None (its default start).
+    An optional class attribute ``warmstart = True`` steps the domain on
+    ``mujoco.batch.Batch``, carrying each trial's solver warmstart (module docstring).
     """
 
     model: mujoco.MjModel
@@ -117,6 +136,22 @@ def state_offsets(model: mujoco.MjModel) -> dict[str, int]:
         "qpos": mujoco.mj_stateSize(model, time),
         "qvel": mujoco.mj_stateSize(model, time | qpos),
     }
+
+
+def spec_columns(model: mujoco.MjModel, spec: int, within: int) -> np.ndarray:
+    """Return the columns that the components of ``spec`` occupy in a state row of
+    ``within`` (a superset of ``spec``): MuJoCo lays a row out component by component, in
+    the order of their mjtState bits."""
+    columns = []
+    bit = 1
+    while bit <= within:
+        if within & bit:
+            start = mujoco.mj_stateSize(model, within & (bit - 1))
+            size = mujoco.mj_stateSize(model, bit)
+            if spec & bit:
+                columns.extend(range(start, start + size))
+        bit <<= 1
+    return np.asarray(columns, dtype=np.intp)
 
 
 def open_engine(cfg, n_trials: int, *, threads: int = 1) -> LockstepEngine:
@@ -149,17 +184,29 @@ class LockstepEngine:
         self.control_period = domain.control_period
         self._timestep = float(self.model.opt.timestep)
         self._controls = np.asarray(domain.controls, dtype=float)
-        self._data = [mujoco.MjData(self.model) for _ in range(threads)]
-        self._models = [self.model] * n_trials
-        self._pool = rollout.Rollout(nthread=threads if threads > 1 else 0)
-        self._chunk = -(-n_trials // (2 * threads))  # few tasks: little dispatch overhead
+        self.warmstart = bool(getattr(domain, "warmstart", False))
+        self._pool = self._batch = None
         nstate = mujoco.mj_stateSize(self.model, STATE_SPEC)
         # Preallocated buffers: the inner loop allocates nothing.
         self.state = np.zeros((n_trials, nstate))
-        self._trajectory = np.empty((n_trials, self.substeps, nstate))
-        self._sensordata = np.empty((n_trials, self.substeps, 0))
-        self._control = np.empty((n_trials, self.substeps, self.model.nu))
         self._ctrl = np.empty((n_trials, self.model.nu))
+        if self.warmstart:
+            self._batch = batch.Batch(self.model, n_trials, nthread=threads)
+            self._rows = self._batch.state  # [n_trials, mjSTATE_INTEGRATION]
+            if self._rows.shape[1] != mujoco.mj_stateSize(self.model, BATCH_SPEC):
+                raise RuntimeError("mujoco.batch's rows are not mjSTATE_INTEGRATION rows")
+            self._physics = spec_columns(self.model, STATE_SPEC, BATCH_SPEC)
+            self._ctrl_columns = spec_columns(self.model, CONTROL_SPEC, BATCH_SPEC)
+            # each row's count of bad-state warnings since its reset
+            self._warnings = self._batch.warning[:, BAD_STATE_WARNINGS, 1]  # mjWarningStat.number
+        else:
+            self._data = [mujoco.MjData(self.model) for _ in range(threads)]
+            self._models = [self.model] * n_trials
+            self._pool = rollout.Rollout(nthread=threads if threads > 1 else 0)
+            self._chunk = -(-n_trials // (2 * threads))  # few tasks: little dispatch overhead
+            self._trajectory = np.empty((n_trials, self.substeps, nstate))
+            self._sensordata = np.empty((n_trials, self.substeps, 0))
+            self._control = np.empty((n_trials, self.substeps, self.model.nu))
         self._finite = np.empty((n_trials, nstate), dtype=bool)
         self.step_count = 0  # control steps since the last reset of every trial
         self.steps = np.zeros(n_trials, dtype=np.int64)  # each trial's, since its own reset
@@ -179,10 +226,11 @@ class LockstepEngine:
         )
 
     def close(self) -> None:
-        """Stops the thread pool."""
+        """Stops the thread pool (the rollout pool, or the batch and its threads)."""
         if self._pool is not None:
             self._pool.close()
             self._pool = None
+        self._batch = None
 
     def __enter__(self):
         return self
@@ -196,6 +244,8 @@ class LockstepEngine:
         self.state[...] = 0.0
         self.step_count = 0
         self.steps[...] = 0
+        if self._batch is not None:  # mj_resetData of every row: warmstart and controls 0
+            self._batch.reset(stage=mujoco.mjtStage.mjSTAGE_NONE.value)
         self.domain.reset(self.state, self.outcome, initial)
         if self.outcome.terminal is not None:
             self.outcome.terminal[...] = False
@@ -207,10 +257,13 @@ class LockstepEngine:
         None); refill their rows of ``outcome`` and leave the other trials untouched.
 
         The domain resets a state array of just those rows (and a StepOutcome of their
-        size), which are then put in place: a reset trial goes on bitwise as after a full
-        ``reset`` with the same initial data.
+        size), which are then put in place (with ``warmstart``, their batch rows get
+        ``mj_resetData``): a reset trial goes on bitwise as after a full ``reset`` with the
+        same initial data.
         """
         rows = np.flatnonzero(mask)
+        if self._batch is not None:
+            self._batch.reset(rows, stage=mujoco.mjtStage.mjSTAGE_NONE.value)
         state = np.zeros((len(rows), self.state.shape[1]))
         out = self._new_outcome(len(rows))
         self.domain.reset(state, out, initial)
@@ -226,6 +279,18 @@ class LockstepEngine:
     def step(self, actions: np.ndarray) -> StepOutcome:
         """Apply ``actions`` (int [n_trials]) for one control period; return the outcome."""
         np.take(self._controls, actions, axis=0, out=self._ctrl)
+        if self._batch is not None:
+            self._step_batch()
+        else:
+            self._step_rollout()
+        self.step_count += 1
+        self.steps += 1
+        self._check(self.state)
+        self.domain.observe(self.state, actions, self.outcome)
+        return self.outcome
+
+    def _step_rollout(self) -> None:
+        """One control period of every trial on ``mujoco.rollout`` (solver cold)."""
         self._control[...] = self._ctrl[:, None, :]
         self._pool.rollout(
             self._models,
@@ -240,11 +305,17 @@ class LockstepEngine:
             chunk_size=self._chunk,
         )
         np.copyto(self.state, self._trajectory[:, -1, :])
-        self.step_count += 1
-        self.steps += 1
-        self._check(self.state)
-        self.domain.observe(self.state, actions, self.outcome)
-        return self.outcome
+
+    def _step_batch(self) -> None:
+        """One control period of every trial on the batch: the engine's rows and the
+        controls go in, each row's warmstart stays, the new FULLPHYSICS rows come out.
+
+        A trial whose step warns (NaN, Inf, > 1e10) is reset by MuJoCo and goes on from
+        there; its warning count (zeroed by its reset) makes ``_check`` raise on it."""
+        self._rows[:, self._physics] = self.state
+        self._rows[:, self._ctrl_columns] = self._ctrl
+        self._batch.step(nstep=self.substeps)
+        np.take(self._rows, self._physics, axis=1, out=self.state)
 
     def _check(self, state: np.ndarray) -> None:
         # rollout stops a trial at MuJoCo's first warning (NaN, Inf or > 1e10), leaving the
@@ -254,6 +325,8 @@ class LockstepEngine:
         ok &= np.abs(state[:, 1:]).max(axis=1) < MAX_ABS_STATE
         expected_time = self.steps * self.control_period  # each trial's since its reset
         ok &= state[:, 0] > expected_time - 0.5 * self._timestep
+        if self._batch is not None:
+            ok &= ~self._warnings.any(axis=1)
         if not ok.all():
             trial = int(np.flatnonzero(~ok)[0])
             step = int(self.steps[trial])
@@ -272,14 +345,19 @@ def open_loop_physics(
     *,
     threads: int = 1,
     periods_per_call: int = 50,
+    warmstart: bool = False,
 ) -> np.ndarray:
     """Roll out ``controls`` [n, control_steps, nu] open loop from the state rows
     ``initial`` [n, nstate]; return the final state rows.
 
     The physics-only baseline of the benchmarks: the same model, threads and substeps as
     the engine, but no agent and no per-step Python work (``periods_per_call`` control
-    periods per ``mujoco.rollout`` call).
+    periods per ``mujoco.rollout`` call).  With ``warmstart`` (the engine's for a domain
+    with ``warmstart = True``) a ``mujoco.batch.Batch`` steps the trials instead, each
+    carrying its solver warmstart across calls: bitwise the engine's trajectories.
     """
+    if warmstart:
+        return _open_loop_batch(model, substeps, controls, initial, threads, periods_per_call)
     n, steps, nu = controls.shape
     data = [mujoco.MjData(model) for _ in range(threads)]
     nstate = mujoco.mj_stateSize(model, STATE_SPEC)
@@ -313,3 +391,18 @@ def open_loop_physics(
             )
             state = np.ascontiguousarray(trajectory[:, -1, :])
     return state
+
+
+def _open_loop_batch(model, substeps, controls, initial, threads, periods_per_call):
+    """``open_loop_physics`` on a ``mujoco.batch.Batch`` (warmstart carried)."""
+    n, steps, nu = controls.shape
+    sim = batch.Batch(model, n, nthread=threads)
+    sim.reset(stage=mujoco.mjtStage.mjSTAGE_NONE.value)
+    physics = spec_columns(model, STATE_SPEC, BATCH_SPEC)
+    sim.state[:, physics] = np.asarray(initial, dtype=float).reshape(n, len(physics))
+    per_call = min(periods_per_call, steps)
+    for start in range(0, steps, per_call):
+        count = min(per_call, steps - start)
+        control = np.repeat(controls[:, start : start + count], substeps, axis=1)
+        sim.rollout(count * substeps, control, control_spec=CONTROL_SPEC, record=(STATE_SPEC,))
+    return sim.state[:, physics]

@@ -14,8 +14,6 @@ from lsq.engine import SimulationDiverged, StepOutcome, open_engine
 from lsq.validation import ConfigError
 
 STEPS = 300
-# Within this distance of an end stop (m) the slider's limit may act inside a step.
-NEAR_STOP = 0.05
 
 
 def _suite_start(env, start):
@@ -53,50 +51,47 @@ def _actions(rng, n):
     return actions
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+def _row(data):
+    return np.concatenate([[data.time], data.qpos, data.qvel])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
 def test_engine_reproduces_the_suites_swingup(seed):
     cfg = CartpoleTaskConfig()
     n, episodes = 3, 2
     rng = np.random.default_rng(seed)
     starts = [seeding.stream(seeding.trial_seed(seed, i), seeding.INITIAL) for i in range(n)]
     forces = np.asarray(cfg.forces)
-    warm = suite.load("cartpole", "swingup", task_kwargs={"random": seed})
+    env = suite.load("cartpole", "swingup", task_kwargs={"random": seed})
     cold = suite.load("cartpole", "swingup", task_kwargs={"random": seed})
-    stops = compared_off_stops = 0
+    stops = cold_differs = 0
     for _ in range(episodes):
         initial = LockstepEngine(cfg, n).domain.draw_initial(starts)
         actions = _actions(rng, n)
         out = _run_engine(cfg, actions, initial, threads=2)
         for trial in range(n):
-            _suite_start(warm, initial[trial])
+            _suite_start(env, initial[trial])
             _suite_start(cold, initial[trial])
-            off_stops = True
             for t, a in enumerate(actions[:, trial]):
                 physics, rewards, states, at_target, angle, velocity = out[t]
-                # the suite's own environment, bitwise while the cart is off the stops
-                step = warm.step(forces[a])
-                data = warm.physics.data
-                row = np.concatenate([[data.time], data.qpos, data.qvel])
-                off_stops &= abs(data.qpos[0]) < SLIDER_RANGE[1] - NEAR_STOP
-                if off_stops:
-                    compared_off_stops += 1
-                    np.testing.assert_array_equal(physics[trial, : len(row)], row)  # bitwise
-                    assert abs(rewards[trial] - step.reward) <= 1e-12
-                # everywhere: the suite with its solver started cold, as mujoco.rollout does
-                cold.physics.data.qacc_warmstart[:] = 0.0
-                step = cold.step(forces[a])
-                data = cold.physics.data
-                stops += data.nefc > 0
-                row = np.concatenate([[data.time], data.qpos, data.qvel])
+                # the suite's own environment, bitwise everywhere, at the end stops too
+                step = env.step(forces[a])
+                data = env.physics.data
+                stops += data.nefc > 0  # the slider's limit is active
+                row = _row(data)
                 np.testing.assert_array_equal(physics[trial, : len(row)], row)  # bitwise
                 assert abs(rewards[trial] - step.reward) <= 1e-12
                 assert states[trial] == discretise(cfg, *data.qpos, *data.qvel)
-                sparse = cold.task._get_reward(cold.physics, sparse=True)
+                sparse = env.task._get_reward(env.physics, sparse=True)
                 assert at_target[trial] == (sparse == 1.0)
                 assert angle[trial] == data.qpos[1] - np.pi
                 assert velocity[trial] == data.qvel[1]
+                # the suite with its solver started cold each step: what the warmstart changes
+                cold.physics.data.qacc_warmstart[:] = 0.0
+                cold.step(forces[a])
+                cold_differs += not np.array_equal(_row(cold.physics.data), row)
     assert stops > 0  # the stops were exercised
-    assert compared_off_stops > episodes * n * STEPS // 2
+    assert cold_differs > 0  # and there the carried warmstart mattered
 
 
 def test_the_suites_constants_are_the_configs():
@@ -146,6 +141,41 @@ def test_a_reset_of_some_rows_equals_the_full_reset_of_them():
         out = engine.outcome
         for name in ("states", "rewards", "angle", "velocity", "at_target"):
             np.testing.assert_array_equal(getattr(part, name), getattr(out, name)[mask])
+
+
+def test_reset_trials_at_a_stop_equals_a_fresh_reset_warmstart_included():
+    cfg = CartpoleTaskConfig()
+    rng = np.random.default_rng(5)
+    n, before, after = 4, 150, 150
+    actions = rng.integers(3, size=(before + after, n))
+    actions[:before, :] = 2  # every trial presses the right-hand stop: warmstart not zero
+    actions[before : before + 20, :] = 2  # and the reset trials start there, pressing on
+    mask = np.array([True, False, True, False])
+    # the reset trials' start: past the stop, moving on into it (the limit active at once)
+    restart = np.array([[1.81, np.pi, 0.5, 0.0], [1.82, np.pi - 0.5, 0.3, 1.0]])
+    initial = np.tile([0.0, np.pi, 0.0, 0.0], (n, 1)) + 0.01 * rng.standard_normal((n, 4))
+    with LockstepEngine(cfg, n, threads=2) as engine:
+        engine.reset(initial)
+        for a in actions[:before]:
+            engine.step(a)
+        assert (engine.state[:, 1] > SLIDER_RANGE[1]).all()
+        untouched = engine.outcome.rewards[~mask].copy()
+        engine.reset_trials(mask, restart)
+        np.testing.assert_array_equal(engine.outcome.rewards[~mask], untouched)
+        np.testing.assert_array_equal(engine.steps, np.where(mask, 0, before))
+        resumed = []
+        for a in actions[before:]:
+            engine.step(a)
+            resumed.append(engine.physics_state())
+    fresh = _run_engine(cfg, actions[before:, mask], restart)
+    forces = np.asarray(cfg.forces)
+    env = suite.load("cartpole", "swingup")
+    for k, trial in enumerate(np.flatnonzero(mask)):
+        _suite_start(env, restart[k])
+        for t, a in enumerate(actions[before:, trial]):
+            np.testing.assert_array_equal(resumed[t][trial], fresh[t][0][k])
+            env.step(forces[a])
+            np.testing.assert_array_equal(resumed[t][trial], _row(env.physics.data))
 
 
 def test_trajectory_does_not_depend_on_chunk_or_threads():
@@ -266,3 +296,11 @@ def test_divergence_raises_naming_trial_and_step():
         engine.state[1, 3] = np.nan
         with pytest.raises(SimulationDiverged, match="trial 1 at control step 2"):
             engine.step(np.zeros(3, dtype=int))
+        # at the first step after a reset too (MuJoCo resets the trial, which then looks
+        # like a fresh start: its warning count tells)
+        engine.reset()
+        engine.state[2, 3] = np.nan
+        with pytest.raises(SimulationDiverged, match="trial 2 at control step 1"):
+            engine.step(np.zeros(3, dtype=int))
+        engine.reset()  # the reset clears the warnings
+        engine.step(np.zeros(3, dtype=int))

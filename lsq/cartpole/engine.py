@@ -52,6 +52,9 @@ class CartpoleDomain:
 
     has_target = True
     terminates = False  # the suite's episodes end only by the clock
+    # Step on mujoco.batch, carrying each trial's solver warmstart as the suite's
+    # Environment does (bitwise at the end stops too; lsq.engine).
+    warmstart = True
     # The bounds of one step's reward (LS-Q and UCB-Q normalise Q by them, lsq.td.agents).
     reward_bounds = (0.0, 1.0)
     joints = JOINTS
@@ -233,5 +236,11 @@ def open_loop_physics(
     model = build_model(cfg)
     initial = start_state(model, controls.shape[0])
     return lockstep.open_loop_physics(
-        model, 1, controls, initial, threads=threads, periods_per_call=periods_per_call
+        model,
+        1,
+        controls,
+        initial,
+        threads=threads,
+        periods_per_call=periods_per_call,
+        warmstart=CartpoleDomain.warmstart,
     )
