@@ -23,15 +23,16 @@ count from its own reset); a domain with ``terminates = True`` fills
 Warm-started solver: ``mujoco.rollout`` starts MuJoCo's constraint solver from zero
 every call (its output rows hold no ``qacc_warmstart``), while dm_control's
 ``Environment`` keeps one MjData and so warm-starts it from the previous step's
-acceleration.  The two agree bitwise while no constraint is active (the giant swing, the
-acrobot: no constraint at all), not where one is (the cartpole's end stops).  A domain
-with ``warmstart = True`` is therefore stepped by ``mujoco.batch.Batch`` instead: each
-trial is a persistent mjSTATE_INTEGRATION row (FULLPHYSICS plus warmstart and controls),
-stepped as a loop over one MjData per trial would be, bitwise at any thread count; the
-engine's ``state`` stays the FULLPHYSICS rows, written into the batch's rows before each
-step and read back after it, and a reset (``reset``, ``reset_trials``) runs
-``mj_resetData`` on the reset rows (warmstart zero), as dm_control's reset does.  Without
-the attribute (default False) a domain runs on ``mujoco.rollout`` as described above.
+acceleration.  The two agree bitwise while no constraint is active (the giant swing and
+the acrobot, whose tests hold them bitwise to their environments on ``mujoco.rollout``),
+not where one is (the cartpole's end stops).  A domain with ``warmstart = True`` is
+therefore stepped by ``mujoco.batch.Batch`` instead: each trial is a persistent
+mjSTATE_INTEGRATION row (FULLPHYSICS plus warmstart and controls), stepped as a loop
+over one MjData per trial would be, bitwise at any thread count; the engine's ``state``
+stays the FULLPHYSICS rows, written into the batch's rows before each step and read
+back after it, and a reset (``reset``, ``reset_trials``) runs ``mj_resetData`` on the
+reset rows (warmstart zero), as dm_control's reset does.  Without the attribute
+(default False) a domain runs on ``mujoco.rollout`` as described above.
 
 Equivalence: a trial's trajectory is bitwise the one its domain's dm_control
 ``Environment`` produces for the same actions (the domains' tests check the states

@@ -90,4 +90,7 @@ def test_cartpole_benchmark_reports_its_ratios_side_by_side(tmp_path):
     assert result["engine_over_physics"] == (
         result["engine_us_per_trial_step"] / result["physics_us_per_trial_step"]
     )
+    assert result["engine_over_rollout_physics"] == (
+        result["engine_us_per_trial_step"] / result["rollout_physics_us_per_trial_step"]
+    )
     assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (3, 20, 2)

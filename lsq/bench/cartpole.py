@@ -3,10 +3,14 @@ the per-step ``env.step`` loop, on dm_control's cartpole swing-up, measured side
 
 ``python -m lsq.bench cartpole --json FILE``.  The same three measurements as the other
 lockstep domains' (``lsq.bench.lockstep``), on the suite's model (one physics step per
-control step), 50 trials by default: (a) ``mujoco.rollout`` of random slide-motor controls
-from hanging still; (b) ``lsq.cartpole.engine.LockstepEngine.step``; (c)
-``dm_control.suite.load("cartpole", "swingup")``'s ``env.step``.  Targets:
-engine_over_physics <= 1.25 (naive_over_engine is reported, no target).
+control step), 50 trials by default: (a) open-loop random slide-motor controls from
+hanging still on the engine's own stepping method, ``mujoco.batch.Batch`` with each
+trial's solver warmstart carried (``lsq.cartpole.engine.open_loop_physics``, 50 control
+steps per call); (b) ``lsq.cartpole.engine.LockstepEngine.step``; (c)
+``dm_control.suite.load("cartpole", "swingup")``'s ``env.step``; besides, the same open
+loop on ``mujoco.rollout`` (the other domains' stepping method, solver cold each call) as
+``rollout_physics_us_per_trial_step`` and ``engine_over_rollout_physics``.  Targets:
+engine_over_physics <= 1.25 (the other ratios are reported, no target).
 """
 
 from __future__ import annotations
@@ -18,7 +22,8 @@ import numpy as np
 from lsq.bench import lockstep
 from lsq.cartpole.config import CartpoleTaskConfig
 from lsq.cartpole.domain import load
-from lsq.cartpole.engine import LockstepEngine, open_loop_physics
+from lsq.cartpole.engine import LockstepEngine, build_model, open_loop_physics, start_state
+from lsq.engine import open_loop_physics as generic_open_loop
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,4 +42,12 @@ def measure(args: argparse.Namespace) -> dict:
         engine_class=LockstepEngine,
         load=load,
         substeps=1,
+        baselines={"rollout": rollout_open_loop},
     )
+
+
+def rollout_open_loop(cfg: CartpoleTaskConfig, controls: np.ndarray, *, threads: int = 1):
+    """``open_loop_physics`` on ``mujoco.rollout`` (the solver cold every 50 steps)."""
+    model = build_model(cfg)
+    initial = start_state(model, controls.shape[0])
+    return generic_open_loop(model, 1, controls, initial, threads=threads)

@@ -8,6 +8,10 @@
 (c) naive: the domain's dm_control ``env.step`` per trial per step with a per-step Python
     agent: the loop a user would write.
 
+A domain may add other open-loop baselines (``baselines``: name -> a function like
+``open_loop_physics``), each run right after (a) on the same controls and reported as
+``{name}_physics_us_per_trial_step`` and ``engine_over_{name}_physics``.
+
 With ``repeats`` k, (a), (b) and (c) run k times in turn and each cost is the fastest of its
 k: on a shared machine another process's burst slows one measurement, never speeds one up,
 so the minimum is the least disturbed (the ratios are of the minima).
@@ -44,14 +48,21 @@ def measure(
     engine_class: type,
     load: Callable,
     substeps: int,
+    baselines: dict[str, Callable] | None = None,
 ) -> dict:
     """Return the per-trial, per-control-step costs (microseconds, the fastest of
     ``args.repeats``) and their ratios; ``commands[a]`` is action ``a``'s control vector."""
+    baselines = baselines or {}
     runs = [
-        _measure_once(args, cfg, commands, open_loop_physics, engine_class, load)
+        _measure_once(args, cfg, commands, open_loop_physics, engine_class, load, baselines)
         for _ in range(max(1, args.repeats))
     ]
     physics_us, engine_us, naive_us = (min(run[k] for run in runs) for k in range(3))
+    extra = {}
+    for k, name in enumerate(baselines, start=3):
+        baseline_us = min(run[k] for run in runs)
+        extra[f"{name}_physics_us_per_trial_step"] = baseline_us
+        extra[f"engine_over_{name}_physics"] = engine_us / baseline_us
     return {
         "physics_us_per_trial_step": physics_us,
         "engine_us_per_trial_step": engine_us,
@@ -64,11 +75,13 @@ def measure(
         "substeps": substeps,
         "repeats": len(runs),
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        **extra,
     }
 
 
-def _measure_once(args, cfg, commands, open_loop_physics, engine_class, load):
-    """Return one run's physics, engine and naive costs per trial-step (microseconds)."""
+def _measure_once(args, cfg, commands, open_loop_physics, engine_class, load, baselines):
+    """Return one run's physics, engine and naive costs per trial-step (microseconds),
+    then the other baselines' in order."""
     rng = np.random.default_rng(args.seed)
     n, steps = args.trials, args.steps
     per_trial_step = 1e6 / (n * steps)
@@ -77,6 +90,11 @@ def _measure_once(args, cfg, commands, open_loop_physics, engine_class, load):
     start = time.perf_counter()
     open_loop_physics(cfg, controls, threads=args.threads)
     physics_us = (time.perf_counter() - start) * per_trial_step
+    baseline_us = []
+    for baseline in baselines.values():
+        start = time.perf_counter()
+        baseline(cfg, controls, threads=args.threads)
+        baseline_us.append((time.perf_counter() - start) * per_trial_step)
 
     with engine_class(cfg, n, threads=args.threads) as engine:
         engine.reset()
@@ -93,4 +111,4 @@ def _measure_once(args, cfg, commands, open_loop_physics, engine_class, load):
             action = int(rng.integers(len(commands)))  # a per-step Python agent
             env.step(commands[action])
     naive_us = (time.perf_counter() - start) * 1e6 / (args.naive_trials * steps)
-    return physics_us, engine_us, naive_us
+    return physics_us, engine_us, naive_us, *baseline_us

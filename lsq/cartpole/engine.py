@@ -11,15 +11,14 @@ no per-trial state between steps: ``reset`` and ``observe`` read only the state 
 the actions) they are given, so a reset of any subset of rows is a full reset of them.
 
 Equivalence: a trial's trajectory is bitwise the one ``dm_control.suite.load("cartpole",
-"swingup")`` produces from the same start for the same actions while the cart is off the
-rail's end stops, and its rewards agree to 1e-12 (``tests/test_cartpole_engine.py``).  At
-a stop (the slider's joint limit, the model's only constraint) the suite's environment
-warm-starts MuJoCo's constraint solver from its previous step's acceleration, which
-``mujoco.rollout`` neither takes back nor returns (it starts every call from zero), so the
-two differ there by the solver's tolerance (measured: up to about 5e-6 in the state over
-a 10-s episode); the engine is then bitwise the suite's environment with
-``qacc_warmstart`` zeroed before each step (tested).  That is what keeps a trial
-independent of the others in its chunk.
+"swingup")`` produces from the same start for the same actions, at the rail's end stops
+too, and its rewards agree to 1e-12 (``tests/test_cartpole_engine.py``).  At a stop (the
+slider's joint limit, the model's only constraint) the suite's environment warm-starts
+MuJoCo's constraint solver from its previous step's acceleration, which
+``mujoco.rollout`` neither takes back nor returns; the domain therefore sets
+``warmstart = True`` and the engine steps it on ``mujoco.batch.Batch``, each trial
+carrying its own ``qacc_warmstart`` (zeroed by its reset, as the suite's
+``mj_resetData``), independent of the other trials in its chunk.
 """
 
 from __future__ import annotations
