@@ -131,7 +131,7 @@ def test_random_initial_states_come_from_the_initial_stream():
 
 
 def test_calibration_quick_run_reports_every_criterion(tmp_path):
-    from lsq.acrobot import calibrate
+    from lsq.studies import acrobot_calibration as calibrate
 
     out = tmp_path / "calibration.json"
     result = calibrate.main(["--quick", "--json", str(out)])

@@ -1,4 +1,4 @@
-"""The sanity problems of lsq.td.sanity: their known answers by hand, the budget rule,
+"""The sanity problems of lsq.studies.td_sanity: their known answers by hand, the budget rule,
 controls that show the harness can pass and fail, and the recorded pass/fail table."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from lsq.td import sanity
+from lsq.studies import td_sanity as sanity
 from lsq.td.config import LSQConfig, QEpsilonGreedyConfig, QSoftmaxConfig, UCBQConfig
 
 # ---- known answers ----------------------------------------------------------------------
@@ -125,7 +125,7 @@ def test_a_tiny_budget_fails():
 
 # The configurations the giant-swing experiments ran when this table was recorded (their
 # defaults), and the reconstructions of docs/ls_q.md.  Pass (True) / fail per task, as
-# `python -m lsq.td.sanity --json F` reported it (bandit_low, chain, gridworld).
+# `python -m lsq.studies.td_sanity --json F` reported it (bandit_low, chain, gridworld).
 CONFIGS = {
     "q_egreedy": QEpsilonGreedyConfig(),
     "q_softmax": QSoftmaxConfig(),
@@ -215,7 +215,7 @@ def test_stacked_configurations_get_the_rows_they_get_alone(name):
 
 def test_every_experiment_configuration_is_in_the_recorded_table():
     """A giant-swing condition added to config/config.yaml must have its sanity result
-    recorded here (run `python -m lsq.td.sanity --json F`, then add it to EXPECTED)."""
+    recorded here (run `python -m lsq.studies.td_sanity --json F`, then add it to EXPECTED)."""
     known = {repr(asdict(cfg)) for cfg in CONFIGS.values()}
     missing = [
         name for name, cfg in sanity.experiment_configs().items() if repr(asdict(cfg)) not in known

@@ -1,6 +1,7 @@
-"""Small versions of the calibration criteria (full numbers: python -m lsq.swing.calibrate)."""
+"""Small versions of the calibration criteria (full numbers:
+python -m lsq.studies.swing_calibration)."""
 
-from lsq.swing.calibrate import (
+from lsq.studies.swing_calibration import (
     check_stability,
     controller_check,
     learnability,
@@ -44,8 +45,8 @@ def test_calibration_command_calibrates_the_task_of_the_given_overrides(tmp_path
     out = tmp_path / "calibration.json"
     overrides = ["task=giant_swing", "agent=q_egreedy", "task.bar_damping=0.004"]
     result = subprocess.run(
-        [sys.executable, "-m", "lsq.swing.calibrate", "--quick", "--skip-q", "--threads", "1",
-         "--overrides", json.dumps(overrides), "--json", str(out)],
+        [sys.executable, "-m", "lsq.studies.swing_calibration", "--quick", "--skip-q",
+         "--threads", "1", "--overrides", json.dumps(overrides), "--json", str(out)],
         capture_output=True, text=True, check=False,
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
@@ -56,7 +57,7 @@ def test_calibration_command_calibrates_the_task_of_the_given_overrides(tmp_path
     learnable = numbers["criteria"]["learnable"]
     assert {"giant_swing_at_end", "median_first_giant_swing_episode", "passed"} <= set(learnable)
     assert learnable["trials"] == 3 and learnable["passed"] is False  # fewer than 20 trials
-    from lsq.swing.calibrate import LEARNING_FIRST_TRIAL
+    from lsq.studies.swing_calibration import LEARNING_FIRST_TRIAL
 
     assert learnable["first_trial"] == LEARNING_FIRST_TRIAL == 50  # not the search's trials
     low, high = learnable["giant_swing_at_end_ci"]  # Wilson: contains the estimate

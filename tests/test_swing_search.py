@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import pytest
 
-from lsq.swing import search
+from lsq.studies import swing_search as search
 from lsq.validation import ConfigError
 
 
@@ -43,8 +43,7 @@ def test_command_refuses_an_unknown_knob_before_running_anything(tmp_path):
     spec.write_text(json.dumps({"candidates": [{"grid": {"gravity": [9.81]}}]}))
     out = tmp_path / "search.csv"
     result = subprocess.run(
-        [sys.executable, "-m", "lsq.swing.calibrate", "--search", str(spec),
-         "--search-out", str(out)],
+        [sys.executable, "-m", "lsq.studies.swing_search", "--spec", str(spec), "--out", str(out)],
         capture_output=True, text=True, check=False,
     )  # fmt: skip
     assert result.returncode != 0 and "gravity" in result.stderr
@@ -114,20 +113,28 @@ def test_the_baselines_parameters_are_knobs_too():
     assert search.distance(search.TODAY, agent={"gamma": 0.99}) > 0
 
 
-def test_today_is_the_hard_variant_whatever_the_defaults():
-    from pathlib import Path
+def test_today_has_one_source_the_hard_variants_config():
+    """TODAY is read from config/hydra/task/giant_swing_hard.yaml, not restated: the search
+    builds no GiantSwingTaskConfig of its own values (a restated knob could drift from the
+    variant's), and TODAY is the variant as the pipeline composes it."""
+    import ast
+    import inspect
 
-    from omegaconf import OmegaConf
+    from lsq import config as lsq_config
 
-    from lsq.swing.search import KNOBS
-
-    path = (
-        Path(__file__).resolve().parents[1] / "config" / "hydra" / "task" / "giant_swing_hard.yaml"
-    )
-    hard = OmegaConf.to_container(OmegaConf.load(path))
-    for key in [k for k in KNOBS if not k.startswith("agent.")]:
-        assert getattr(search.TODAY, key) == hard[key], key
-    assert (search.TODAY.timestep, search.TODAY.integrator) == (0.005, "implicitfast")
+    tree = ast.parse(inspect.getsource(search))
+    restated = [
+        node.lineno
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Call)
+        and getattr(node.func, "id", None) == "GiantSwingTaskConfig"
+        and (node.args or node.keywords)
+    ]
+    assert not restated, f"lsq/studies/swing_search.py restates a task at lines {restated}"
+    lsq_config.register()
+    with lsq_config.composer() as compose:
+        hard = lsq_config.to_trial(compose(["task=giant_swing_hard", "agent=q_egreedy"])).task
+    assert hard == search.TODAY and search.TODAY_TASK == "giant_swing_hard"
 
 
 def test_today_is_the_hard_domain_in_every_knob():
@@ -282,7 +289,7 @@ def test_a_bad_shard_is_refused_before_anything_runs(tmp_path, shard):
     spec.write_text(json.dumps({"candidates": [{"servo_torque_limit": 1.5}]}))
     out = tmp_path / "search.csv"
     result = subprocess.run(
-        [sys.executable, "-m", "lsq.swing.search", "--spec", str(spec), "--out", str(out),
+        [sys.executable, "-m", "lsq.studies.swing_search", "--spec", str(spec), "--out", str(out),
          "--shard", shard],
         capture_output=True, text=True, check=False,
     )  # fmt: skip

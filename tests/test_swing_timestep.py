@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lsq.swing import timestep
+from lsq.studies import swing_timestep as timestep
 
 
 def test_wilson_interval_contains_the_proportion_and_narrows_with_n():

@@ -186,7 +186,7 @@ def test_a_calibration_agent_that_is_not_a_condition_is_refused(config):
 def test_criterion_5_defaults_are_the_epsilon_greedy_agents():
     # calibrate --agent fills what a calibration_agent leaves out from CRITERION_5_AGENT: so
     # an untuned q_egreedy condition means the agent's own defaults
-    from lsq.swing.calibrate import CRITERION_5_AGENT
+    from lsq.studies.swing_calibration import CRITERION_5_AGENT
     from lsq.td.config import QEpsilonGreedyConfig
 
     defaults = QEpsilonGreedyConfig()

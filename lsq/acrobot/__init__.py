@@ -3,9 +3,9 @@
 The model (MJCF), physics and the ``swingup`` / ``swingup_sparse`` rewards are
 ``dm_control.suite.acrobot``'s as shipped (``domain.get_model_and_assets`` returns the
 suite's own).  What is ours: the discrete torques, the tabular state
-(``discretise``), the protocol (``config``: episodes from hanging still), the success
-flag and the calibration (``calibrate``).  ``engine.LockstepEngine`` steps it on the
-shared lockstep engine (``lsq.engine``).  See docs/acrobot.md.
+(``discretise``), the protocol (``config``: episodes from hanging still) and the success
+flag.  ``engine.LockstepEngine`` steps it on the shared lockstep engine (``lsq.engine``).
+Its calibration is a study, ``lsq.studies.acrobot_calibration``.  See docs/acrobot.md.
 """
 
 from lsq.acrobot.config import AcrobotTaskConfig

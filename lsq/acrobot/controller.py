@@ -10,7 +10,7 @@ arctan(dq_1) reference for q_2), quantised to the three torques, did not bring t
 above 1.46 m from the target in the gains tried (docs/acrobot.md); this family did.
 ``PUMP_WEIGHTS`` is the best of ``search(candidates=2000, seed=1)`` (the closest approach
 of the tip to the target from hanging still, in one 1000-step episode):
-``python -m lsq.acrobot.calibrate --search`` reproduces it.
+``python -m lsq.studies.acrobot_calibration --search`` reproduces it.
 """
 
 from __future__ import annotations

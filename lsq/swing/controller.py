@@ -52,7 +52,7 @@ PUMPING_POSTURES_DEG = (
     (60.0, 0.0),  # forward downswing
     (-60.0, -90.0),  # forward upswing
 )
-# The tables criterion 3 tries (lsq.swing.calibrate.controller_check), each picked by
+# The tables criterion 3 tries (lsq.studies.swing_calibration.controller_check), each picked by
 # enumeration on one domain.
 REFERENCE_TABLES = {"default": PUMPING_POSTURES_DEG, "hard": HARD_PUMPING_POSTURES_DEG}
 

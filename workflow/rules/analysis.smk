@@ -73,7 +73,7 @@ rule calibration:
         # criterion 5's agent: the experiment's calibration_agent (the tuned epsilon-greedy)
         agent=calibration_agent,
     shell:
-        "{params.python} -m lsq.swing.calibrate {params.size} --skip-q --threads 1 "
+        "{params.python} -m lsq.studies.swing_calibration {params.size} --skip-q --threads 1 "
         "--overrides {params.overrides:q} {params.agent:q} --json {output:q} > {log:q} 2>&1"
 
 

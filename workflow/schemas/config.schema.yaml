@@ -108,7 +108,7 @@ properties:
           $ref: "#/$defs/name"
           description: >-
             the condition (tuned or not) whose epsilon-greedy agent the domain calibration's
-            criterion 5 runs (default: lsq.swing.calibrate.CRITERION_5_AGENT)
+            criterion 5 runs (default: lsq.studies.swing_calibration.CRITERION_5_AGENT)
         trial: {$ref: "#/$defs/overrides"}
         problems: {$ref: "#/$defs/named_overrides"}
         sweep:

@@ -1,6 +1,6 @@
 """Calibration of the giant-swing model: GIANT_SWING.md's criteria 1-3 and a quick check of 4.
 
-``python -m lsq.swing.calibrate`` prints the numbers recorded in docs/giant_swing.md;
+``python -m lsq.studies.swing_calibration`` prints the numbers recorded in docs/giant_swing.md;
 ``--quick`` runs small versions (what tests/test_swing_calibration.py runs).
 
 1. Stable: random actions for ``trials`` seeds x ``steps`` control steps raise no
@@ -29,15 +29,16 @@ import mujoco
 import numpy as np
 
 from lsq import seeding
+from lsq.studies.common import plain, random_actions, wilson
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.controller import REFERENCE_TABLES, PumpingController
 from lsq.swing.engine import LockstepEngine, SimulationDiverged, build_model
 from lsq.swing.metrics import EpisodeAccumulator
 
-# Criterion 5's seed, not an experiment's.  The calibration search (lsq.swing.search) runs
-# SEARCH_SEED and, in its fifth pass, trials 0-49 of this one too (docs/giant_swing.md); the
-# command starts at LEARNING_FIRST_TRIAL, so the default is checked on trials it was not
-# picked on.
+# Criterion 5's seed, not an experiment's.  The calibration search
+# (lsq.studies.swing_search) runs SEARCH_SEED and, in its fifth pass, trials 0-49 of this one
+# too (docs/giant_swing.md); the command starts at LEARNING_FIRST_TRIAL, so the default is
+# checked on trials it was not picked on.
 TUNING_SEED = 20121201
 LEARNING_FIRST_TRIAL = 50
 LEARNED_AT_END = 0.6  # criterion 5: fraction of trials in a giant swing at the end
@@ -51,10 +52,6 @@ PAPER_EPISODES = 100  # criterion 5's protocol: 100 episodes of 1000 steps (docs
 # search tuned for the default domain on its own seeds (SEARCH_SEED; docs/giant_swing.md,
 # third pass); the rest are QEpsilonGreedyConfig's defaults.  ``--agent`` replaces them.
 CRITERION_5_AGENT = {"epsilon": 0.1, "alpha": 0.1, "gamma": 0.95}
-
-
-def _random_actions(rngs: list[np.random.Generator], n_actions: int) -> np.ndarray:
-    return np.fromiter((rng.integers(n_actions) for rng in rngs), dtype=np.int64, count=len(rngs))
 
 
 def mechanical_energy(cfg: GiantSwingTaskConfig, states: np.ndarray) -> np.ndarray:
@@ -102,7 +99,7 @@ def check_stability(
         engine.reset()
         try:
             for t in range(steps):
-                engine.step(_random_actions(rngs, engine.n_actions))
+                engine.step(random_actions(rngs, engine.n_actions))
                 if (t + 1) % energy_every == 0:
                     samples.append(engine.physics_state())
                     max_speed = max(max_speed, float(np.abs(engine.state[:, 4:]).max()))
@@ -140,7 +137,7 @@ def random_rotation_fraction(
             states = engine.reset()
             acc.reset()
             for _ in range(cfg.episode_steps):
-                actions = _random_actions(rngs, engine.n_actions)
+                actions = random_actions(rngs, engine.n_actions)
                 out = engine.step(actions)
                 acc.update(states, actions, out.rewards, out.bar_angle)
                 states = out.states
@@ -279,7 +276,6 @@ def learnability(
     import pandas as pd
 
     from lsq import stats
-    from lsq.swing.timestep import wilson
     from lsq.td.config import QEpsilonGreedyConfig
     from lsq.td.learn import run_chunk
 
@@ -373,19 +369,7 @@ def main(argv=None) -> None:
         "(default: CRITERION_5_AGENT, the calibration search's)",
     )
     parser.add_argument("--json", help="also write criteria 1-3 and 5 to this JSON file")
-    parser.add_argument(
-        "--search",
-        metavar="SPEC",
-        help="run the calibration search of this JSON spec instead (lsq.swing.search; "
-        "writes --search-out)",
-    )
-    parser.add_argument("--search-out", default="giant_swing_search.csv")
     args = parser.parse_args(argv)
-    if args.search:
-        from lsq.swing import search
-
-        search.main(["--spec", args.search, "--out", args.search_out])
-        return
     from lsq.td.config import QEpsilonGreedyConfig
 
     try:  # before anything runs
@@ -438,7 +422,7 @@ def main(argv=None) -> None:
             "controller": controller,
             "criteria": criteria(stability, randomness, controller, learnable),
         }
-        write_text(args.json, json.dumps(results, indent=2, default=_plain))
+        write_text(args.json, json.dumps(results, indent=2, default=plain))
     if not args.skip_q:
         q = quick_q_learning_check(
             cfg,
@@ -483,17 +467,6 @@ def criteria(stability: dict, randomness: dict, controller: dict, learnable: dic
         else {**{k: learnable[k] for k in keys}, "passed": learnable["passed"]}
     )
     return out
-
-
-def _plain(value):
-    """Return numpy scalars and arrays as plain JSON values."""
-    import numpy as np
-
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """Physics-timestep study: the domain's statistics at 2.5 to 20 ms (implicitfast)
 and with RK4 at the largest step where it is stable, each against the finest step's.
 
-    python -m lsq.swing.timestep --json docs/data/giant_swing_timestep.json [--overrides JSON]
+    python -m lsq.studies.swing_timestep --json docs/data/giant_swing_timestep.json \
+        [--overrides JSON]
 
 Per step: criterion 1 (random actions, ``stability_seeds`` x 10,000 control steps: no
 divergence, max energy), criterion 2 (100 trials x 2 random episodes: fraction with no
@@ -27,7 +28,7 @@ CIs (``chosen_ci``); ``agrees_test`` asks more than overlapping CIs: stable, KS 
 rejecting, and every statistic with a CI (no-rotation fraction, median amplitude, the
 spread's median, final reward) within z 1.96 of the finest step's, its standard error
 from the CIs' widths (``chosen_test``: the default domain's step).
-    python -m lsq.swing.timestep --json F --add-spread   # adds both to an older study
+    python -m lsq.studies.swing_timestep --json F --add-spread   # adds both to an older study
 """
 
 from __future__ import annotations
@@ -42,8 +43,10 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from lsq import seeding
-from lsq.swing import calibrate
+from lsq.studies import swing_calibration as calibrate
+from lsq.studies.common import plain, random_episodes, wilson
 from lsq.swing.config import GiantSwingTaskConfig
+from lsq.swing.controller import REFERENCE_TABLES, PumpingController
 from lsq.swing.engine import LockstepEngine, SimulationDiverged
 from lsq.swing.metrics import EpisodeAccumulator
 
@@ -51,16 +54,6 @@ from lsq.swing.metrics import EpisodeAccumulator
 # ms (16 and 12 substeps of the 0.1-s control period)
 STEPS = (0.0025, 0.005, 0.1 / 16, 0.1 / 12, 0.01, 0.02)
 STUDY_SEED = 20121202  # not an experiment's seed (config/config.yaml: 2013xxxx)
-
-
-def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
-    """Return the Wilson score 95% interval of a binomial proportion."""
-    if n == 0:
-        return (0.0, 1.0)
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return (float(centre - half), float(centre + half))
 
 
 def bootstrap_ci(values, statistic=np.mean, samples: int = 2000, seed: int = 0):
@@ -71,26 +64,6 @@ def bootstrap_ci(values, statistic=np.mean, samples: int = 2000, seed: int = 0):
     boot = np.apply_along_axis(statistic, 1, values[draws])
     low, high = np.quantile(boot, [0.025, 0.975])
     return (float(low), float(high))
-
-
-def random_episodes(cfg: GiantSwingTaskConfig, *, trials: int, episodes: int, seed: int):
-    """Return per random episode (from rest) whether it rotated and its max amplitude (deg)."""
-    rngs = [seeding.stream(s, seeding.AGENT) for s in seeding.trial_seeds(seed, 0, trials)]
-    rotated, amplitude = [], []
-    with LockstepEngine(cfg, trials) as engine:
-        acc = EpisodeAccumulator(trials, engine.n_actions)
-        for _ in range(episodes):
-            states = engine.reset()
-            acc.reset()
-            for _ in range(cfg.episode_steps):
-                actions = calibrate._random_actions(rngs, engine.n_actions)
-                out = engine.step(actions)
-                acc.update(states, actions, out.rewards, out.bar_angle)
-                states = out.states
-            metrics = acc.result()
-            rotated.append(metrics.rotations > 0)
-            amplitude.append(np.rad2deg(metrics.max_amplitude))
-    return np.concatenate(rotated), np.concatenate(amplitude)
 
 
 def controller_spread(
@@ -112,7 +85,7 @@ def controller_spread(
     rng = seeding.stream(seeding.trial_seeds(seed, 0, 1)[0], seeding.EVALUATION)
     prefix = rng.integers(prefix_steps + 1, size=trials)
     steps = round(seconds / cfg.control_period)
-    controller = calibrate.PumpingController(cfg, postures)
+    controller = PumpingController(cfg, postures)
     first = np.full(trials, np.inf)
     with LockstepEngine(cfg, trials) as engine:
         engine.reset()
@@ -167,7 +140,7 @@ def measure(
     out["_amplitude"] = amplitude
     out["controller"] = calibrate.controller_check(cfg)
     out["controller_spread"] = controller_spread(
-        cfg, calibrate.REFERENCE_TABLES[out["controller"]["table"]], seed=seed
+        cfg, REFERENCE_TABLES[out["controller"]["table"]], seed=seed
     )
     learn = calibrate.learnability(
         cfg, trials=q_trials, episodes=q_episodes, episode_steps=cfg.episode_steps, seed=seed
@@ -415,7 +388,7 @@ def add_spread(result: dict, cfg: GiantSwingTaskConfig, *, log=print) -> dict:
         if "diverged" in row:
             continue
         step_cfg = replace(cfg, timestep=row["timestep"], integrator=row["integrator"])
-        postures = calibrate.REFERENCE_TABLES[row["controller"]["table"]]
+        postures = REFERENCE_TABLES[row["controller"]["table"]]
         row["controller_spread"] = controller_spread(step_cfg, postures)
         log(f"{row['integrator']} {1000 * row['timestep']:g} ms: {row['controller_spread']}")
     finest = rows[0]
@@ -478,7 +451,7 @@ def main(argv=None) -> None:
         from lsq.io import write_text
 
         result = add_spread(json.loads(Path(args.json).read_text()), cfg)
-        write_text(args.json, json.dumps(result, indent=2, default=calibrate._plain))
+        write_text(args.json, json.dumps(result, indent=2, default=plain))
         print(
             "chosen:", result["chosen"], "ci:", result["chosen_ci"], "test:", result["chosen_test"]
         )
@@ -487,7 +460,7 @@ def main(argv=None) -> None:
         from lsq.io import write_text
 
         rows = reference(cfg)
-        write_text(args.json, json.dumps(rows, indent=2, default=calibrate._plain))
+        write_text(args.json, json.dumps(rows, indent=2, default=plain))
         return
     start = time.perf_counter()
     result = study(
@@ -502,7 +475,7 @@ def main(argv=None) -> None:
     result["config"] = {k: v for k, v in cfg.__dict__.items()}
     from lsq.io import write_text
 
-    write_text(args.json, json.dumps(result, indent=2, default=calibrate._plain))
+    write_text(args.json, json.dumps(result, indent=2, default=plain))
     print("chosen:", result["chosen"], "wall", round(result["wall_s"]), "s")
 
 

@@ -1,6 +1,6 @@
 """Per-step cost of each LS-Q / UCB-Q reconstruction beside the published-default LS-Q.
 
-    python -m lsq.td.timing [--trials 50] [--steps 2000] [--repeats 5]
+    python -m lsq.studies.td_timing [--trials 50] [--steps 2000] [--repeats 5]
 
 Times the agent alone (``act`` then ``update``, as lsq.td.learn calls them), on the giant
 swing's table sizes (216 states, 9 actions) with random states and rewards, every
@@ -17,9 +17,9 @@ import time
 
 import numpy as np
 
+from lsq.studies.td_sanity import VARIANTS
 from lsq.td.agents import make_agent
 from lsq.td.config import LSQConfig, QEpsilonGreedyConfig, UCBQConfig
-from lsq.td.sanity import VARIANTS
 
 N_STATES, N_ACTIONS = 216, 9
 

@@ -1,6 +1,6 @@
 """Calibration of dm_control's acrobot under our protocol, as for the giant swing.
 
-``python -m lsq.acrobot.calibrate [--quick] [--json FILE]`` prints the numbers recorded
+``python -m lsq.studies.acrobot_calibration [--quick] [--json FILE]`` prints the numbers recorded
 in docs/acrobot.md (``--search``: the pumping controller's search instead).
 
 1. Not trivial: uniformly random torques from hanging still rarely bring the tip to the
@@ -33,6 +33,7 @@ from lsq.acrobot.controller import pump
 from lsq.acrobot.discretise import n_states
 from lsq.acrobot.domain import initial_positions
 from lsq.acrobot.engine import LockstepEngine
+from lsq.studies.common import random_actions
 from lsq.swing.metrics import EpisodeAccumulator
 
 CALIBRATION_SEED = 20149001
@@ -74,7 +75,7 @@ def random_torques(cfg: AcrobotTaskConfig, *, trials: int, episodes: int, thread
     """Criterion 1: ``trials`` x ``episodes`` episodes of uniformly random torques."""
     rngs = [seeding.stream(seeding.trial_seed(CALIBRATION_SEED, i), 0) for i in range(trials)]
     with LockstepEngine(cfg, trials, threads=threads) as engine:
-        draws = lambda _: np.array([r.integers(engine.n_actions) for r in rngs])  # noqa: E731
+        draws = lambda _: random_actions(rngs, engine.n_actions)  # noqa: E731
         return _summary([_episode(engine, draws) for _ in range(episodes)])
 
 

@@ -1,7 +1,7 @@
 """Calibration search: candidate giant-swing domains and their five criteria, screened in stages.
 
-    python -m lsq.swing.search --spec docs/data/giant_swing_search.json \
-        --out docs/data/giant_swing_search.csv   # or: python -m lsq.swing.calibrate --search
+    python -m lsq.studies.swing_search --spec docs/data/giant_swing_search.json \
+        --out docs/data/giant_swing_search.csv
 
 The spec (JSON) holds ``base`` (GiantSwingTaskConfig fields every candidate starts
 from, e.g. the physics step) and ``candidates``: a list of objects, each a set of knob
@@ -49,12 +49,14 @@ import json
 import math
 import time
 from dataclasses import asdict, replace
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 from scipy import stats as scipy_stats
 
-from lsq.swing import calibrate
+from lsq.studies import swing_calibration as calibrate
+from lsq.studies.common import random_episodes, wilson
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import SimulationDiverged
 from lsq.td.config import QEpsilonGreedyConfig
@@ -97,29 +99,28 @@ CHOICES = {
     "reward": ("height", "rotation"),
 }
 AGENT_DEFAULTS = {"alpha": 0.1, "gamma": 0.9, "epsilon": 0.1}
-# the parameters the search departs from: the domain before the search, every knob pinned
-# (config/hydra/task/giant_swing_hard.yaml), whatever the defaults become
-TODAY = GiantSwingTaskConfig(
-    servo_torque_limit=0.4,
-    bar_damping=0.002,
-    joint_damping=0.005,
-    servo_kp=2.0,
-    servo_kv=0.05,
-    arm_mass=0.15,
-    torso_mass=0.5,
-    leg_mass=0.35,
-    arm_length=0.12,
-    torso_length=0.13,
-    leg_length=0.15,
-    control_period=0.1,
-    shoulder_targets_deg=[-60.0, 0.0, 60.0],
-    hip_targets_deg=[-90.0, 0.0, 45.0],
-    bar_angle_bins=12,
-    timestep=0.005,
-    integrator="implicitfast",
-    state_angle="hands",
-    include_posture=True,
-)
+# The parameters the search departs from (``TODAY``): the domain before the search, every
+# knob pinned whatever the defaults become: the task variant TODAY_TASK, read from its config.
+TODAY_TASK = "giant_swing_hard"  # config/hydra/task/giant_swing_hard.yaml
+
+
+@cache
+def today_domain() -> GiantSwingTaskConfig:
+    """Return the task variant TODAY_TASK as Hydra composes it (lsq.config), its only source."""
+    from omegaconf import OmegaConf
+
+    from lsq import config as lsq_config
+
+    lsq_config.register()
+    return OmegaConf.to_object(lsq_config.compose([f"task={TODAY_TASK}"]).task)
+
+
+def __getattr__(name: str):
+    if name == "TODAY":  # composed on first use: importing the search starts no Hydra
+        return today_domain()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 COLUMNS = [
     "candidate", "changes", "distance", "stage", "random_no_rotation", "amplitude_median_deg",
     "random_no_rotation_half_step", "amplitude_median_half_step_deg", "amplitude_ks_p",
@@ -289,8 +290,6 @@ def tune(
 def pooled_learnability(results: list[dict]) -> dict:
     """Return criterion 5 over several seeds' ``calibrate.learnability`` results (their
     trials pooled): the fraction, its Wilson CI, the median first episode, passed."""
-    from lsq.swing.timestep import wilson
-
     at_end = [x for r in results for x in r["giant_swing_at_end_per_trial"]]
     first = [x for r in results for x in r["first_giant_swing_episode_per_trial"]]
     trials = len(at_end)
@@ -312,10 +311,11 @@ def pooled_learnability(results: list[dict]) -> dict:
 
 
 def distance(
-    cfg: GiantSwingTaskConfig, today: GiantSwingTaskConfig = TODAY, agent: dict | None = None
+    cfg: GiantSwingTaskConfig, today: GiantSwingTaskConfig | None = None, agent: dict | None = None
 ) -> float:
     """Return how far ``cfg``'s knobs (and ``agent``'s, {name: value}) are from ``today``'s
-    and the agent defaults (module docstring)."""
+    (default TODAY) and the agent defaults (module docstring)."""
+    today = today or today_domain()
     total = 0.0
     for key, value in (agent or {}).items():
         total += abs(math.log(max(value, 1e-4) / max(AGENT_DEFAULTS[key], 1e-4)))
@@ -356,8 +356,6 @@ def evaluate(
     start = time.perf_counter()
     row: dict = {"stage": 1, "passed": False, "failed": ""}
     try:
-        from lsq.swing.timestep import random_episodes, wilson
-
         half = replace(cfg, timestep=cfg.timestep / 2)
         rotated, amplitude = random_episodes(cfg, trials=screen_random // 2, episodes=2, seed=seed)
         row["random_no_rotation"] = float(1 - rotated.mean())
@@ -471,7 +469,7 @@ def run(
     only the candidates whose index is k modulo n, numbered by their index in the spec);
     append rows; return all."""
     base = dict(spec.get("base", {}))
-    unknown = sorted(set(base) - set(asdict(TODAY)))
+    unknown = sorted(set(base) - set(asdict(today_domain())))
     if unknown:
         raise ConfigError(f"search spec: base has unknown parameter(s) {unknown}")
     items = candidates(spec)
@@ -492,7 +490,7 @@ def run(
             continue
         task = {k: v for k, v in changes.items() if not k.startswith("agent.")}
         agent = {k[len("agent.") :]: v for k, v in changes.items() if k.startswith("agent.")}
-        cfg = replace(TODAY, **{**base, **task})
+        cfg = replace(today_domain(), **{**base, **task})
         row = {"candidate": i, "changes": key, "distance": distance(cfg, agent=agent)}
         row.update(evaluate(cfg, agent=agent, tuning=tuning, criterion_5_seeds=seeds, **sizes))
         rows.append(row)
@@ -569,12 +567,14 @@ def plot(
     import matplotlib.pyplot as plt
     import pandas as pd
 
-    def torque_of(rows, default=TODAY.servo_torque_limit):
+    hard_torque = today_domain().servo_torque_limit
+
+    def torque_of(rows, default=hard_torque):
         changes = rows["changes"].map(json.loads)
         return changes.map(lambda c: c.get("servo_torque_limit", default))
 
     rows = pd.read_csv(csv_path)
-    torque = torque_of(rows, (base or {}).get("servo_torque_limit", TODAY.servo_torque_limit))
+    torque = torque_of(rows, (base or {}).get("servo_torque_limit", hard_torque))
     converged = rows.get("step_converged", pd.Series(False, index=rows.index)).astype(str) == "True"
     passed = rows["passed"].astype(str) == "True"
     tuned = "tuned_agent" in rows and rows["tuned_agent"].notna().any()
@@ -622,8 +622,6 @@ def criterion_5_panel(ax, rows, min_wilson_low: float) -> None:
     """Draw the fifth pass's criterion 5 per candidate: the pooled giant_swing_at_end with
     its Wilson 95% CI, each seed's fraction, the criterion's threshold and the pick's bound
     (green: what ``pick`` accepts)."""
-    from lsq.swing.timestep import wilson
-
     done = rows[rows["giant_swing_at_end_by_seed"].notna()].reset_index(drop=True)
     labels = []
     for i, row in done.iterrows():

@@ -37,7 +37,7 @@ the gridworld's value in ``TASKS`` (``budget``).  An agent that explores no wors
 uniformly sees its optimal actions that often; one that explores less must have found
 them by then.
 
-    python -m lsq.td.sanity --json results/sanity.json   # every configuration x task
+    python -m lsq.studies.td_sanity --json results/sanity.json   # every configuration x task
 
 The configurations are every condition of ``config/config.yaml``'s giant-swing
 experiments (composed with Hydra exactly as its trials are) and ``VARIANTS``, the
