@@ -131,7 +131,7 @@ def test_random_initial_states_come_from_the_initial_stream():
 
 
 def test_calibration_quick_run_reports_every_criterion(tmp_path):
-    from lsq.acrobot import calibrate
+    from lsq.studies import acrobot_calibration as calibrate
 
     out = tmp_path / "calibration.json"
     result = calibrate.main(["--quick", "--json", str(out)])
@@ -155,25 +155,28 @@ def test_pumping_controller_reaches_the_target_from_hanging():
     assert reached >= cfg.success_steps
 
 
-def test_the_experiment_and_its_claims_are_in_the_plan():
+def test_the_experiment_is_a_negative_control_judging_no_claim():
     config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     plan = Plan(config, "smoke", validate=False)
     acrobot = plan.experiments["acrobot"]
-    # the main experiment's agents: their defaults and their swing_tuning selections
-    defaults = {"q_egreedy", "q_softmax", "ls_q", "ucb_q"}
-    assert set(acrobot.conditions) == defaults | {f"{name}_tuned" for name in defaults}
-    assert all(acrobot.tuned[f"{name}_tuned"][0] == "swing_tuning" for name in defaults)
-    claims = {k: c for k, c in config["claims"].items() if c["experiments"] == ["acrobot"]}
-    assert {c["judge"] for c in claims.values()} == {
-        "swing_learns_faster",
-        "swing_avoids_stagnant_loops",
-    }
-    assert all(c["first"] == "first_success_episode" for c in claims.values())
+    # the main experiment's agents at their defaults, from hanging; judged by the
+    # standard tasks' learnability criterion, and by no claim
+    assert set(acrobot.conditions) == {"q_egreedy", "q_softmax", "ls_q", "ucb_q"}
+    assert acrobot.spec["learnable"] == {"agent": "q_egreedy"}
+    assert "task.initial_state=hanging" in acrobot.spec["trial"]
+    assert not [k for k, c in config["claims"].items() if "acrobot" in c["experiments"]]
+    # the standard tasks' claims time the first success
+    standard = {k: c for k, c in config["claims"].items() if c["experiments"][0] in STANDARD}
+    assert len(standard) == 8
+    assert all(c["first"] == "first_success_episode" for c in standard.values())
+
+
+STANDARD = ("acrobot_v1", "cartpole")
 
 
 def test_a_claims_first_summary_must_exist_in_its_experiments_analysis():
     config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
-    config["claims"]["ls_q_learns_faster_acrobot"]["first"] = "first_swing_episode"
+    config["claims"]["ls_q_learns_faster_acrobot_v1"]["first"] = "first_swing_episode"
     with pytest.raises(ConfigError, match="first='first_swing_episode' is not a summary"):
         Plan(config, "smoke", validate=False)
 
@@ -182,15 +185,14 @@ def test_a_claims_problem_must_be_run_and_cuts_its_evidence():
     from lsq import claims
 
     config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
-    claim = config["claims"]["ls_q_learns_faster_acrobot"]
-    assert claim["problem"] == "hanging"
-    config["claims"]["ls_q_learns_faster_acrobot"] = {**claim, "problem": "upright"}
+    claim = {**config["claims"]["ls_q_learns_faster_acrobot_v1"], "problem": "hanging"}
+    config["claims"]["ls_q_learns_faster_acrobot_v1"] = {**claim, "problem": "upright"}
     with pytest.raises(ConfigError, match="problem='upright' is not a problem"):
         Plan(config, "smoke", validate=False)
     import pandas as pd
 
     frame = pd.DataFrame({"problem": ["hanging", "suite_start"], "metric": ["a", "a"]})
-    evidence = {"acrobot": claims.Evidence("acrobot", "acrobot", frame, frame, frame)}
-    cut = claims.on_problem(claim, evidence)["acrobot"]
+    evidence = {"acrobot_v1": claims.Evidence("acrobot_v1", "acrobot_v1", frame, frame, frame)}
+    cut = claims.on_problem(claim, evidence)["acrobot_v1"]
     assert cut.tests["problem"].tolist() == cut.final["problem"].tolist() == ["hanging"]
     assert claims.on_problem({**claim, "problem": None}, evidence) is evidence

@@ -35,7 +35,7 @@ class AcrobotV1TaskConfig:
     theta2_bins: int = 6
     dtheta1_bins: int = 6
     dtheta2_bins: int = 6
-    # The stagnant-loop detector (lsq.swing.metrics), in control steps of 0.2 s: a 20-s
+    # The stagnant-loop detector (lsq.metrics), in control steps of 0.2 s: a 20-s
     # window and periods up to 10 s (the hanging acrobot's normal modes take 3.3 s and
     # 2.2 s, 17 and 11 steps; pumped swings near the top are slower, docs/acrobot_v1.md).
     loop_window: int = 100
