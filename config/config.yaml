@@ -12,7 +12,7 @@ experiments:
   bandit:
     description: >-
       The Bernoulli bandit problems of LS's literature: 2-armed problems and Auer et al.'s
-      10-armed (0.9, 0.8 x 9), every agent of METHODS.md section 2.
+      10-armed (0.9, 0.8 x 9), every agent of docs/methods.md section 2.
     analysis: bandit
     seed: 20130101
     target: ls
@@ -151,7 +151,7 @@ experiments:
           base: [agent=q_softmax]
           grid: {agent.tau: [0.03, 0.1, 0.3], agent.alpha: [0.1, 0.3]}
         ls_q:
-          # three readings of LS-Q (docs/ls_q.md): METHODS.md's global normalisation, the
+          # three readings of LS-Q (docs/ls_q.md): docs/methods.md's global normalisation, the
           # reference point at the state's visit-weighted mean value, the TD-sign table
           base: [agent=ls_q]
           candidates:
@@ -362,7 +362,7 @@ experiments:
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=100]}
       quick: {trials: 3, chunk: 3, trial: [task.episodes=40]}
-      paper: {trials: 10, chunk: 10, trial: [task.episodes=200]}
+      paper: {trials: 10, chunk: 10, trial: [task.episodes=150]}
 
   cartpole:
     description: >-
@@ -402,7 +402,7 @@ experiments:
       quick: {trials: 3, chunk: 3, trial: [task.episodes=15]}
       paper: {trials: 10, chunk: 10, trial: [task.episodes=40]}
 
-# The paper's claims (METHODS.md section 4) and the experiments that judge them: the
+# The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.  A claim with
 # `family: <claim>` is that claim on another task (the same judge; `task` names the task);
 # the report's summary gives a family one line, its verdict per task and "holds on k of n

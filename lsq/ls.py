@@ -1,4 +1,4 @@
-"""The loosely symmetric (LS) model of Shinohara et al. (2007), METHODS.md section 1.
+"""The loosely symmetric (LS) model of Shinohara et al. (2007), docs/methods.md section 1.
 
 A 2x2 contingency table counts wins and losses of a target option against a reference:
 

@@ -437,7 +437,7 @@ def common_parameters(conditions: dict) -> dict[str, str]:
 def calibration_of(results: Path, name: str, per_trial: pd.DataFrame) -> dict | None:
     """Return the domain's calibration numbers (criteria 1-3) and criterion 4 from the data.
 
-    Criterion 4 (GIANT_SWING.md): the fraction of each condition's trials that made a
+    Criterion 4 (docs/giant_swing.md): the fraction of each condition's trials that made a
     full rotation at all, and the mean fraction of final episodes with one.
     """
     path = results / "calibration" / f"{name}.json"

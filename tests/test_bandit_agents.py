@@ -65,7 +65,7 @@ def test_untried_arms_come_first_uniformly_among_them(cfg):
 
 
 def test_ls_prefers_the_well_sampled_arm_to_a_lucky_single_win():
-    # arm 0: 1 win in 1 pull; arm 1: 60 wins, 40 losses.  By hand (METHODS.md vectors):
+    # arm 0: 1 win in 1 pull; arm 1: 60 wins, 40 losses.  By hand (docs/methods.md vectors):
     # LS_0 = LS(1, 0, 60, 40) = (1 + 0) / (1 + 0 + 60/61 + 0) = 0.5041
     # LS_1 = LS(60, 40, 1, 0) = (60 + 0) / (100 + 60/61 + 0) = 0.5942  -> arm 1
     # (greedy on the means would pick arm 0: 1.0 > 0.6)

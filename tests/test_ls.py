@@ -1,4 +1,4 @@
-"""The LS formula (METHODS.md section 1): test vectors and its properties."""
+"""The LS formula (docs/methods.md section 1): test vectors and its properties."""
 
 import numpy as np
 import pytest

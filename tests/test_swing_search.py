@@ -87,7 +87,7 @@ def test_pick_prefers_passing_then_closest_else_the_best_screened_at_the_furthes
 
 
 def test_a_search_tables_every_candidate_and_stops_at_the_first_failed_stage(tmp_path):
-    # 1.5 N m servos: random actions spin the robot round (GIANT_SWING.md), so the
+    # 1.5 N m servos: random actions spin the robot round (docs/giant_swing.md), so the
     # criterion-2 screen fails and nothing more is run; short episodes keep it cheap.
     spec = {"base": {"episode_steps": 200},
             "candidates": [{"servo_torque_limit": 1.5}, {"servo_torque_limit": 0.4}]}  # fmt: skip

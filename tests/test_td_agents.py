@@ -505,7 +505,7 @@ def test_agent_classes_match_their_configs():
         assert isinstance(agent_for(SCHEMAS["agent"][option]()), cls)
 
 
-# ---- the reduction property (METHODS.md section 3) ------------------------------------
+# ---- the reduction property (docs/methods.md section 3) ------------------------------------
 
 
 # (LS-Q's options, the LS bandit agent's options) that make the same agent on one state.

@@ -1,4 +1,4 @@
-"""Bandit agents (METHODS.md section 2), each a selection rule plus an update.
+"""Bandit agents (docs/methods.md section 2), each a selection rule plus an update.
 
 State arrays are shaped [runs, arms] and named after the symbols: S (successes), F
 (failures), n = S + F (pulls), Q (action values).  ``select(t, u)`` returns the arm of

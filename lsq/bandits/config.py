@@ -45,7 +45,7 @@ class BanditTaskConfig:
 
 @dataclass
 class LSConfig:
-    """The LS agent: argmax_i LS(S_i, F_i, c_i, d_i) (METHODS.md section 2)."""
+    """The LS agent: argmax_i LS(S_i, F_i, c_i, d_i) (docs/methods.md section 2)."""
 
     name: str = "ls"
     reference: str = "pool"  # pool: c, d summed over the other arms; best_other: best mean

@@ -1,4 +1,4 @@
-"""Calibration of the giant-swing model: GIANT_SWING.md's criteria 1-3 and a quick check of 4.
+"""Calibration of the giant-swing model: docs/giant_swing.md's criteria 1-3 and a quick check of 4.
 
 ``python -m lsq.studies.swing_calibration`` prints the numbers recorded in docs/giant_swing.md;
 ``--quick`` runs small versions (what tests/test_swing_calibration.py runs).

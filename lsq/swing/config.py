@@ -1,6 +1,6 @@
 """The giant-swing task's parameters: one dataclass, usable as a Hydra structured config.
 
-Defaults are GIANT_SWING.md's measured starting point (a compact gymnast robot of about
+Defaults are docs/giant_swing.md's measured starting point (a compact gymnast robot of about
 0.4 m and 1 kg with hobby-servo joints); docs/giant_swing.md gives the sources and the
 calibration that confirmed them.
 """
@@ -31,7 +31,7 @@ class GiantSwingTaskConfig:
     torso_mass: float = 0.5
     leg_mass: float = 0.35
     # Passive hinge of the hands on the bar, and the two servoed joints (N m s / rad):
-    # GIANT_SWING.md's 0.001 / 0, the calibration search's pick with 0.8 N m servos.  (They
+    # docs/giant_swing.md's 0.001 / 0, the calibration search's pick with 0.8 N m servos.  (They
     # were raised to 0.002 / 0.005 against random actions that spun round; that came from
     # implicitfast's numerical energy at 5 ms; giant_swing_hard keeps them.)
     bar_damping: float = 0.001
@@ -48,7 +48,7 @@ class GiantSwingTaskConfig:
     # whole number of steps.  RK4 at 12.5 ms, 4 substeps of the 0.05-s control period (the
     # calibration search's third pass: at 0.1 s the robot turns once in about 5 decisions
     # once it rotates): the third timestep study's largest step with no significant
-    # difference from RK4 at 2.5 ms (25 ms diverges); implicitfast at 5 ms (GIANT_SWING.md's)
+    # difference from RK4 at 2.5 ms (25 ms diverges); implicitfast at 5 ms (docs/giant_swing.md's)
     # is not converged, and diverges on this robot (docs/giant_swing.md, timestep study).
     timestep: float = 0.0125
     integrator: str = "RK4"

@@ -1,4 +1,4 @@
-"""Tabular Q-learning agents, vectorised over the trials of a chunk (METHODS.md section 3).
+"""Tabular Q-learning agents, vectorised over the trials of a chunk (docs/methods.md section 3).
 
 Every agent keeps, for each trial, a table ``Q[trial, state, action]`` (initially 0) and
 visit counts ``N[trial, state, action]``, and learns by Q-learning,

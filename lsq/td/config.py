@@ -1,4 +1,4 @@
-"""Structured configs of the tabular TD agents (Hydra group ``agent``, METHODS.md section 3).
+"""Structured configs of the tabular TD agents (Hydra group ``agent``, docs/methods.md section 3).
 
 Each dataclass is registered by ``lsq/config.py`` as ``agent/base_<name>``; the YAML files
 in ``config/hydra/agent/`` put their values on top.  ``__post_init__`` validates, so a
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from lsq.validation import ConfigError, check_choice, check_range
 
 # alpha = 1/N[s,a] (sample average).  With gamma = 0 on one state this turns Q into the
-# empirical mean reward, which is how LS-Q reduces to the LS bandit (METHODS.md section 3).
+# empirical mean reward, which is how LS-Q reduces to the LS bandit (docs/methods.md section 3).
 ALPHA_SCHEDULES = ("constant", "harmonic")
 
 

@@ -1,4 +1,4 @@
-"""The learning protocol, every trial of a chunk in lockstep (METHODS.md section 3).
+"""The learning protocol, every trial of a chunk in lockstep (docs/methods.md section 3).
 
 One loop for every lockstep domain (``lsq.engine.DOMAINS``: the giant swing, dm_control's
 acrobot, ...; the engine contract is that of ``lsq.engine.LockstepEngine``): the engine

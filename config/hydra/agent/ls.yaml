@@ -1,4 +1,4 @@
-# agent/ls.yaml: the LS agent (METHODS.md section 2)
+# agent/ls.yaml: the LS agent (docs/methods.md section 2)
 defaults:
   - base_ls
   - _self_

@@ -1,9 +1,9 @@
-# agent/ls_q.yaml: LS-Q, our reconstruction (METHODS.md section 3; every option: docs/ls_q.md)
+# agent/ls_q.yaml: LS-Q, our reconstruction (docs/methods.md section 3; every option: docs/ls_q.md)
 defaults:
   - base_ls_q
   - _self_
 name: ls_q  # option name (fixed)
-alpha: 0.1  # learning rate in (0, 1]; GIANT_SWING.md's measured starting point
+alpha: 0.1  # learning rate in (0, 1]; docs/giant_swing.md's measured starting point
 gamma: 0.95  # discount in [0, 1): a 1-s horizon at the 0.05-s control period; Q in [r_min, r_max] / (1 - gamma)
 alpha_schedule: constant  # constant: alpha as above; harmonic: alpha = 1/N[s,a] (sample mean)
 normalize: global  # p from Q: reward-implied bounds (global), the state's min/max (per_state), or global width centred on the aspiration level (aspiration)

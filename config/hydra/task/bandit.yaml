@@ -1,4 +1,4 @@
-# task/bandit.yaml: a K-armed Bernoulli bandit (METHODS.md section 2)
+# task/bandit.yaml: a K-armed Bernoulli bandit (docs/methods.md section 2)
 defaults:
   - base_bandit
   - _self_
