@@ -634,9 +634,10 @@ def build(args: argparse.Namespace) -> str:
                 "task": claim.get("task", ""),
                 "family": claim.get("family") or claim_id,
                 "statement": claim["statement"],
+                "short_statement": summary.short_statement(claim["statement"]),
                 "verdict": verdict.verdict,
                 "headline": view.headline,
-                "short_headline": summary.short_headline(view.headline),
+                "short_headline": view.short,
                 "robustness": summary.robustness_text(verdict),
                 "short_robustness": summary.robustness_text(verdict, short=True),
                 # every specification of the robustness study, with the rule for "holds"
@@ -671,7 +672,7 @@ def build(args: argparse.Namespace) -> str:
         {
             "head": by_id[head],
             "members": [by_id[m] for m in members],
-            "tally": summary.family_tally([by_id[m]["verdict"] for m in members])
+            "tally": summary.family_tally([by_id[m]["verdict"] for m in members], short=True)
             if len(members) > 1
             else "",
         }

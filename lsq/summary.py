@@ -51,6 +51,10 @@ class ClaimSummary:
     effects: pd.DataFrame
     headline: str
     evidence: pd.DataFrame  # every compared row the rule reads (for the evidence table)
+    short: str = ""  # the summary table's headline; "" for short_headline(headline)
+
+    def __post_init__(self) -> None:
+        self.short = self.short or short_headline(self.headline)
 
 
 def baselines_of(claim: dict) -> list[str]:
@@ -229,8 +233,9 @@ def _gate(claim: dict, verdict: claims.Verdict) -> ClaimSummary | None:
         "random first episode; not above zero, the comparisons with the baselines decide "
         "nothing."
     )
+    short = f"{claim['target']} not shown to learn: gain over random {'; '.join(parts)}"
     rows = rows.assign(label=[label(claim, r) for _, r in rows.iterrows()])
-    return ClaimSummary(rows.reset_index(drop=True), text, pd.DataFrame())
+    return ClaimSummary(rows.reset_index(drop=True), text, pd.DataFrame(), short)
 
 
 # How the forest plot's group labels name a claim: its target and what its judge tests.
@@ -274,6 +279,12 @@ def short_headline(headline: str) -> str:
     return re.sub(r"\s\(Holm p [^)]*\)", "", first_sentence(headline))
 
 
+def short_statement(statement: str) -> str:
+    """Return a claim's statement for the summary table: its first sentence without the
+    parenthesis that ends it (what is measured, a source), which the claim's section gives."""
+    return re.sub(r"\s*\([^()]*\)(?=[.!?]?$)", "", first_sentence(statement))
+
+
 def first_sentence(text: str) -> str:
     """Return the first sentence of ``text``."""
     return re.split(r"(?<=[.!?])\s+", text.strip(), maxsplit=1)[0] if text else ""
@@ -298,7 +309,7 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
     """Return "holds in k of n specifications, fails in m" when the verdict carries the
     robustness study's counts (``verdict.robustness``: a mapping with ``holds``,
     ``specifications`` and ``fails``, or a sentence), else "" (``short``: for the summary
-    table, without the reason a specification is not testable)."""
+    table, "k of n specifications hold, m fail, t not testable", m and t left out at 0)."""
     robust = getattr(verdict, "robustness", None)
     if not robust:
         return ""
@@ -307,21 +318,26 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
     holds, total = robust.get("holds"), robust.get("specifications", robust.get("n"))
     if holds is None or total is None:
         return ""
+    if short:
+        counts = [(robust.get("fails"), "fail"), (robust.get("not_testable"), "not testable")]
+        return f"{holds} of {total} specifications hold" + "".join(
+            f", {k} {word}" for k, word in counts if k
+        )
     text = f"holds in {holds} of {total} specifications"
     if robust.get("fails") is not None:
         text += f", fails in {robust['fails']}"
     if robust.get("not_testable"):
-        text += f", not testable in {robust['not_testable']}"
-        text += "" if short else " (the variant does not learn)"
+        text += f", not testable in {robust['not_testable']} (the variant does not learn)"
     return text
 
 
-def family_tally(verdicts: list[str]) -> str:
+def family_tally(verdicts: list[str], *, short: bool = False) -> str:
     """Return the line of a claim family (the same claim on several tasks, lsq.claims
     .families): "holds on k of n tasks, partly on p, fails on f" from its verdicts, one per
     task.  A task whose target does not learn (the gate's 'not testable') is not counted
     as failing: the count is then over the learnable tasks, and the line says how many
-    were not testable; a task not run yet is said apart the same way."""
+    were not testable; a task not run yet is said apart the same way (``short``: for the
+    summary table, whose rows show why a task is not testable, without the reason)."""
     n = len(verdicts)
     count = {
         kind: sum(v == kind for v in verdicts)
@@ -330,7 +346,9 @@ def family_tally(verdicts: list[str]) -> str:
     untestable = sum(v.startswith("not testable") for v in verdicts)
     judged = n - untestable - count[claims.NOT_RUN]
     apart = [
-        f"not testable on {untestable} (the target does not learn)" if untestable else "",
+        f"not testable on {untestable}" + ("" if short else " (the target does not learn)")
+        if untestable
+        else "",
         f"not run yet on {count[claims.NOT_RUN]}" if count[claims.NOT_RUN] else "",
     ]
     apart = [a for a in apart if a]

@@ -212,11 +212,27 @@ def test_a_family_line_counts_its_tasks_and_never_a_non_learner_as_failing(verdi
     assert summary.family_tally(verdicts) == line
 
 
+def test_the_summary_tables_family_line_leaves_the_reason_to_its_rows():
+    verdicts = ["replicates", claims.NOT_TESTABLE, "does not replicate"]
+    assert summary.family_tally(verdicts, short=True) == (
+        "holds on 1 of the 2 learnable tasks, fails on 1; not testable on 1"
+    )
+    assert summary.family_tally(["replicates"] * 3, short=True) == "holds on 3 of 3 tasks"
+
+
 def test_robustness_line_only_with_the_studys_counts():
     verdict = claims.Verdict(claims.PARTLY, "s", "r")
     assert summary.robustness_text(verdict) == ""
     verdict.robustness = {"holds": 3, "specifications": 10, "fails": 2}
     assert summary.robustness_text(verdict) == "holds in 3 of 10 specifications, fails in 2"
+    assert summary.robustness_text(verdict, short=True) == "3 of 10 specifications hold, 2 fail"
+    verdict.robustness = {"holds": 0, "specifications": 18, "fails": 0, "not_testable": 14}
+    assert summary.robustness_text(verdict, short=True) == (
+        "0 of 18 specifications hold, 14 not testable"
+    )
+    assert summary.robustness_text(verdict).endswith(
+        "fails in 0, not testable in 14 (the variant does not learn)"
+    )
 
 
 # --- figures: fonts, widths, the forest plot ------------------------------------------
@@ -417,6 +433,7 @@ def test_a_target_that_does_not_learn_is_headlined_by_its_gain():
     view = summary.summarise(claim, verdict, {})
     assert "gain over the random level" in view.headline
     assert "−1.2 [−3.0, 0.6]" in view.headline and "not above zero" in view.headline
+    assert view.short == "ls_q not shown to learn: gain over random −1.2 [−3.0, 0.6]"
     row = view.effects.iloc[0]
     assert (row["other"], row["outcome"]) == ("random level", "no significant difference")
     assert summary.oriented(row) == (-1.234, -3.0, 0.6)
@@ -430,3 +447,22 @@ def test_the_summary_headline_is_the_first_sentence_without_holm_p():
     assert summary.short_headline(headline) == (
         "Fraction stuck: ls − a = 0.50 [0.00, 1.00]; ls − b = 0.25 [−0.50, 0.75]."
     )
+    view = summary.ClaimSummary(pd.DataFrame(), headline, pd.DataFrame())
+    assert view.short == summary.short_headline(headline)
+
+
+@pytest.mark.parametrize(
+    ("statement", "short"),
+    [
+        ("LS beats UCB (Oyo and Takahashi 2013).", "LS beats UCB."),
+        ("Q gets stuck; LS-Q escapes (fraction stuck, time to first swing).",
+         "Q gets stuck; LS-Q escapes."),
+        ("LS-Q (our reading) learns faster. It needs no tuning (alpha).",
+         "LS-Q (our reading) learns faster."),
+        ("No parenthesis here.", "No parenthesis here."),
+    ],
+)  # fmt: skip
+def test_the_summary_tables_statement_is_its_first_sentence_without_its_closing_parenthesis(
+    statement, short
+):
+    assert summary.short_statement(statement) == short
