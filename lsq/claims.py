@@ -243,7 +243,7 @@ def levelling(final: pd.DataFrame, conditions: list[str] | None = None) -> str:
 def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Judge 'target learns the giant swing faster than baseline'.
 
-    Rule: learning speed is the mean reward per 1000 steps over all learning episodes
+    Rule: learning speed is the mean reward per episode over all learning episodes
     (the area under the learning curve, learning_reward). replicates: learning_reward
     significantly higher and final_reward not significantly lower; partly replicates:
     learning_reward not significantly higher, but the first giant swing significantly
@@ -833,6 +833,11 @@ def robustness(claim: dict, evidence: dict[str, Evidence], verdict: Verdict) -> 
     return counts if counts is not None else f"robustness study {source} has no rows"
 
 
+# Below this every number of the learnability text is printed in scientific notation: a
+# reward that never leaves 1e-11 is not "0 [0, 0]" (lsq.precision rounds to 1 as its unit).
+TINY = 1e-6
+
+
 def learnability(spec: dict, final: pd.DataFrame) -> dict | None:
     """Return a task's learnability criterion judged from its experiment's ``final``
     table (``spec``: the experiment's ``learnable`` entry), or None without one.
@@ -857,7 +862,10 @@ def learnability(spec: dict, final: pd.DataFrame) -> dict | None:
 
     def number(metric: str) -> str:
         row = rows.loc[metric]
-        return precision.with_ci(row["mean"], row["ci_low"], row["ci_high"])
+        values = (row["mean"], row["ci_low"], row["ci_high"])
+        if 0 < max(abs(v) for v in values) < TINY:  # dm_control's acrobot: rewards ~1e-13
+            return "{:.2g} [{:.2g}, {:.2g}]".format(*values)
+        return precision.with_ci(*values)
 
     gain = rows.loc["gain_over_random"]
     learns = bool(gain["ci_low"] > 0)

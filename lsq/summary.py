@@ -27,7 +27,7 @@ DECISIVE = {
 # How the headline and the forest plot name a metric.
 METRIC_NAMES = {
     "regret": "final regret",
-    "learning_reward": "reward per 1000 steps over learning",
+    "learning_reward": "reward per episode over learning",
     "final_reward": "final reward",
     "stagnant_fraction": "fraction of episodes stuck in a loop",
     "greedy_stagnant": "fraction of trials stuck under the greedy policy",
@@ -229,7 +229,7 @@ def _gate(claim: dict, verdict: claims.Verdict) -> ClaimSummary | None:
     ]
     text = (
         f"{claim['target']} is not shown to learn: its gain over the random level is "
-        f"{'; '.join(parts)}. The gain is its reward per 1000 steps while learning minus its "
+        f"{'; '.join(parts)}. The gain is its mean reward per episode while learning minus its "
         "random first episode; not above zero, the comparisons with the baselines decide "
         "nothing."
     )

@@ -527,3 +527,42 @@ def test_a_spread_of_rounding_size_is_no_scale():
         claims.NO_SD
     )
     assert claims.effect_scale(trials, "p", "gain_over_random", "ls_q", "ls_q")[1] == (claims.NO_SD)
+
+
+def _final(condition: str, rows: dict[str, tuple[float, float, float]]) -> pd.DataFrame:
+    return pd.DataFrame(
+        [
+            {"condition": condition, "metric": m, "mean": a, "ci_low": b, "ci_high": c, "n": 20}
+            for m, (a, b, c) in rows.items()
+        ]
+    )
+
+
+def test_learnability_needs_a_gain_above_zero_and_the_success_rate():
+    rows = {
+        "gain_over_random": (190.0, 180.0, 200.0),
+        "random_reward": (-500.0, -500.0, -500.0),
+        "learning_reward": (-310.0, -320.0, -300.0),
+        "success_last_10": (0.85, 0.79, 0.91),
+    }
+    spec = {"agent": "q", "success_last_10": 0.8}
+    judged = claims.learnability(spec, _final("q", rows))
+    assert judged["passed"] and judged["trials"] == 20
+    assert "gain over random 190 [180, 200] (CI above zero)" in judged["text"]
+    low = {**rows, "success_last_10": (0.7, 0.6, 0.8)}
+    assert not claims.learnability(spec, _final("q", low))["passed"]
+    flat = {**rows, "gain_over_random": (1.0, -1.0, 3.0)}
+    assert not claims.learnability({"agent": "q"}, _final("q", flat))["passed"]
+    assert claims.learnability({"agent": "other"}, _final("q", rows))["passed"] is None
+    assert claims.learnability(None, _final("q", rows)) is None
+
+
+def test_learnability_prints_a_signal_of_1e_13_as_such():
+    rows = {
+        "gain_over_random": (2e-13, -1e-13, 5e-13),
+        "random_reward": (1e-13, 0.0, 3e-13),
+        "learning_reward": (3e-13, 1e-13, 6e-13),
+    }
+    judged = claims.learnability({"agent": "q"}, _final("q", rows))
+    assert not judged["passed"]
+    assert "gain over random 2e-13 [-1e-13, 5e-13]" in judged["text"]
