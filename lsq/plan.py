@@ -483,8 +483,6 @@ class Plan:
         family (lsq.claims.check_families)."""
         from lsq.claims import JUDGES, check_families
 
-        check_families(self.config.get("claims") or {})
-
         for name, claim in (self.config.get("claims") or {}).items():
             where = f"claim {name!r}"
             if claim.get("judge") not in JUDGES:
@@ -558,6 +556,9 @@ class Plan:
                             f"{where}: {role} {condition!r} is not a condition of experiment "
                             f"{experiment!r} ({sorted(conditions)})"
                         )
+        # after each claim's own keys: a mistyped judge is named as such, not as a family
+        # whose members' judges differ
+        check_families(self.config.get("claims") or {})
 
     def validate(self, cache: str | Path | None = None) -> None:
         """Compose and check every (problem, condition); raise ConfigError naming the bad one.

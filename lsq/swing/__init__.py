@@ -4,12 +4,7 @@
 config (``lsq.swing.config``) does not pay for importing dm_control and MuJoCo.
 """
 
-import os
-
-# Headless machines have no display: render offscreen unless the user chose a backend.
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-from lsq.swing.config import GiantSwingTaskConfig  # noqa: E402
+from lsq.swing.config import GiantSwingTaskConfig
 
 __all__ = ["GiantSwingTaskConfig", "load", "posture_targets"]
 

@@ -1,6 +1,6 @@
 """Pictures of the giant swing: film strips, GIFs and phase portraits.
 
-Frames are rendered offscreen by MuJoCo (``mujoco.Renderer``; MUJOCO_GL=egl is set by
+Frames are rendered offscreen by MuJoCo (``mujoco.Renderer``; MUJOCO_GL=egl is set by the package,
 ``lsq.swing`` unless the user chose a backend).  Where no GL context can be made, a
 matplotlib stick figure of the same chain is drawn instead, so pictures never fail.
 
