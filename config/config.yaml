@@ -317,7 +317,7 @@ experiments:
       ucb_q: [agent=ucb_q]
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 4, chunk: 4, trial: [task.episodes=4]}
+      quick: {trials: 2, chunk: 2, trial: [task.episodes=3]}
       # 20 trials x 20 episodes: enough to show a reward that never leaves 1e-11
       paper: {trials: 20, chunk: 20, trial: [task.episodes=20]}
 
@@ -348,7 +348,8 @@ experiments:
       ucb_q_tuned: {tuned: acrobot_v1_tuning, group: ucb_q}
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100]}
-      quick: {trials: 8, chunk: 8, trial: [task.episodes=60]}
+      # quick scale: a look at the whole pipeline within its 5-min budget, not a result
+      quick: {trials: 4, chunk: 4, trial: [task.episodes=25]}
       paper: {trials: 50, chunk: 50, trial: [task.episodes=300]}
 
   acrobot_v1_tuning:
@@ -361,7 +362,7 @@ experiments:
     tuning: {select: *tuning_rule, stack: true, groups: *tuning_groups}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=100]}
-      quick: {trials: 3, chunk: 3, trial: [task.episodes=40]}
+      quick: {trials: 2, chunk: 2, trial: [task.episodes=20]}
       paper: {trials: 10, chunk: 10, trial: [task.episodes=150]}
 
   cartpole:
@@ -386,7 +387,7 @@ experiments:
       ucb_q_tuned: {tuned: cartpole_tuning, group: ucb_q}
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
-      quick: {trials: 8, chunk: 8, trial: [task.episodes=20]}
+      quick: {trials: 4, chunk: 4, trial: [task.episodes=8]}
       paper: {trials: 50, chunk: 50, trial: [task.episodes=60]}
 
   cartpole_tuning:
@@ -399,7 +400,7 @@ experiments:
     tuning: {select: *tuning_rule, stack: true, groups: *tuning_groups}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 3, chunk: 3, trial: [task.episodes=15]}
+      quick: {trials: 2, chunk: 2, trial: [task.episodes=6]}
       paper: {trials: 10, chunk: 10, trial: [task.episodes=40]}
 
 # The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
