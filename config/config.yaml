@@ -349,7 +349,7 @@ experiments:
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100]}
       # quick scale: a look at the whole pipeline within its 5-min budget, not a result
-      quick: {trials: 4, chunk: 4, trial: [task.episodes=25]}
+      quick: {trials: 4, chunk: 4, trial: [task.episodes=10]}
       paper: {trials: 50, chunk: 50, trial: [task.episodes=300]}
 
   acrobot_v1_tuning:
@@ -362,7 +362,7 @@ experiments:
     tuning: {select: *tuning_rule, stack: true, groups: *tuning_groups}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=100]}
-      quick: {trials: 2, chunk: 2, trial: [task.episodes=20]}
+      quick: {trials: 2, chunk: 2, trial: [task.episodes=8]}
       paper: {trials: 10, chunk: 10, trial: [task.episodes=150]}
 
   cartpole:
@@ -387,7 +387,7 @@ experiments:
       ucb_q_tuned: {tuned: cartpole_tuning, group: ucb_q}
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
-      quick: {trials: 4, chunk: 4, trial: [task.episodes=8]}
+      quick: {trials: 4, chunk: 4, trial: [task.episodes=4]}
       paper: {trials: 50, chunk: 50, trial: [task.episodes=60]}
 
   cartpole_tuning:
@@ -400,7 +400,7 @@ experiments:
     tuning: {select: *tuning_rule, stack: true, groups: *tuning_groups}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 2, chunk: 2, trial: [task.episodes=6]}
+      quick: {trials: 2, chunk: 2, trial: [task.episodes=3]}
       paper: {trials: 10, chunk: 10, trial: [task.episodes=40]}
 
 # The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
