@@ -120,7 +120,7 @@ experiments:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       # quick scale, everything included, is budgeted at 5 min on 2 cores (issue 11): a look
       # at the whole pipeline, not a result (docs/performance.md)
-      quick: {trials: 8, chunk: 8, trial: [task.episodes=15]}
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=10]}
       # 50 trials, not the paper's 100: the paper-scale DAG's 40-minute budget (issue 11;
       # docs/performance.md); one chunk of 50 per condition shares the engine's overhead
       paper: {trials: 50, chunk: 50}
@@ -228,7 +228,7 @@ experiments:
       quick:
         trials: 3
         chunk: 3
-        trial: [task.episodes=6]
+        trial: [task.episodes=4]
         problems: [default, no_velocity_sign]
       # 10 trials x 20 episodes (+1 greedy) on the issue's six domains (hands_state runs at
       # no scale: add it here): 54 specifications x 10 paired trials, about 770 s of job
@@ -293,7 +293,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=3, task.episode_steps=200]
         problems: [bar_angle_bins6, bar_angle_bins12]
-      quick: {trials: 3, chunk: 3, trial: [task.episodes=15]}
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=10]}
       # 30 episodes at paper scale, as swing_sensitivity
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
