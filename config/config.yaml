@@ -101,7 +101,8 @@ experiments:
     # metric over both targets' tests): the default (claims 2, 3) and the tuned one
     target: [ls_q, ls_q_tuned]
     # criterion 5 of the domain's calibration ("epsilon-greedy Q-learning with parameters
-    # tuned on tuning seeds", issue 12) runs this condition's agent on the calibration's seed,
+    # tuned on tuning seeds", docs/giant_swing.md) runs this condition's agent on the
+    # calibration's seed,
     # trials 50-99 (none of which the calibration search ran; docs/giant_swing.md)
     calibration_agent: q_egreedy_tuned
     # two greedy evaluation episodes, halfway and at the end (claim 3's second measure)
@@ -118,11 +119,11 @@ experiments:
       ucb_q_tuned: {tuned: swing_tuning, group: ucb_q}
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
-      # quick scale, everything included, is budgeted at 5 min on 2 cores (issue 11): a look
-      # at the whole pipeline, not a result (docs/performance.md)
+      # quick scale, everything included, is budgeted at 5 min on 2 cores: a look at the
+      # whole pipeline, not a result (docs/performance.md)
       quick: {trials: 8, chunk: 8, trial: [task.episodes=10]}
-      # 50 trials, not the paper's 100: the paper-scale DAG's 40-minute budget (issue 11;
-      # docs/performance.md); one chunk of 50 per condition shares the engine's overhead
+      # 50 trials, not the paper's 100: the paper-scale DAG's budget (docs/performance.md);
+      # one chunk of 50 per condition shares the engine's overhead
       paper: {trials: 50, chunk: 50}
 
   swing_tuning:
@@ -193,7 +194,7 @@ experiments:
       bins24: [task=giant_swing, task.bar_angle_bins=24]  # finer
       no_velocity_sign: [task=giant_swing, task.velocity_sign=false]  # the paper's incomplete state
       reward_rotation: [task=giant_swing, task.reward=rotation]
-      hard: [task=giant_swing_hard]  # the domain before issue 12's recalibration
+      hard: [task=giant_swing_hard]  # the domain before its recalibration (docs/giant_swing.md)
       # the state of the second pass: the hands' hinge angle and the posture (216 states)
       hands_state: [task=giant_swing, task.state_angle=hands, task.include_posture=true]
     conditions:
@@ -230,7 +231,7 @@ experiments:
         chunk: 3
         trial: [task.episodes=4]
         problems: [default, no_velocity_sign]
-      # 10 trials x 20 episodes (+1 greedy) on the issue's six domains (hands_state runs at
+      # 10 trials x 20 episodes (+1 greedy) on six domains (hands_state runs at
       # no scale: add it here): 54 specifications x 10 paired trials, about 770 s of job
       # time; 7 domains x 40 episodes took 1760 s and the DAG 48 min (docs/performance.md)
       paper:
@@ -446,8 +447,8 @@ claims:
       experiment: swing
       metric: learning_reward
       pairs: {ls_q: ls_q_tuned, q_egreedy: q_egreedy_tuned, q_softmax: q_softmax_tuned, ucb_q: ucb_q_tuned}
-  # Claims 2 and 3 again, on each agent's configuration from equal tuning (issue 11,
-  # part 3); numbered after claim 4 so that claims 1-4 keep their numbers.
+  # Claims 2 and 3 again, on each agent's configuration from equal tuning; numbered
+  # after claim 4 so that claims 1-4 keep their numbers.
   ls_q_learns_faster_tuned:
     statement: >-
       LS-Q learns the giant swing faster than Q-learning, each with its configuration from

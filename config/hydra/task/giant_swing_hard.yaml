@@ -1,4 +1,4 @@
-# giant_swing_hard: the giant-swing domain as it was before issue 12's recalibration (every
+# giant_swing_hard: the giant-swing domain as it was before its recalibration (every
 # value as shipped until then), kept so that its verdicts stay reproducible: in it epsilon-greedy
 # Q-learning does not learn a sustained giant swing (docs/giant_swing.md). Run it with
 # task=giant_swing_hard; every field is listed, so later changes of the defaults leave it as is.
