@@ -62,6 +62,24 @@ def wrap_angle(angle):
     return np.mod(np.asarray(angle) + np.pi, 2 * np.pi) - np.pi
 
 
+# A domain with a goal region instead of a bar to swing round (dm_control's acrobot, the
+# cartpole, Acrobot-v1): the rotation counts and the sustained-giant-swing flag mean
+# nothing there, success (the goal reached) replaces them; its greedy evaluation columns.
+GOAL_DROPPED_COLUMNS = (
+    "forward_rotations",
+    "backward_rotations",
+    "rotations",
+    "first_swing_step",
+    "giant_swing",
+)
+GOAL_GREEDY_COLUMNS = {
+    "greedy_reward": "total_reward",
+    "greedy_stagnant": "stagnant",
+    "greedy_success": "success",
+    "greedy_loop_period": "loop_period",
+}
+
+
 def giant_window_steps(control_period: float) -> int:
     """Return the giant-swing window (GIANT_SWING_WINDOW_S) in control steps."""
     return max(1, round(GIANT_SWING_WINDOW_S / control_period))

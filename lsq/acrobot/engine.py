@@ -22,6 +22,7 @@ from lsq.acrobot.config import AcrobotTaskConfig
 from lsq.acrobot.discretise import discretise, n_actions, n_states
 from lsq.acrobot.domain import HANGING, JOINTS, Geometry, get_model_and_assets, initial_positions
 from lsq.engine import STATE_SPEC, StepOutcome, state_offsets
+from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
 
 
 def build_model(cfg: AcrobotTaskConfig | None = None) -> mujoco.MjModel:
@@ -39,19 +40,8 @@ class AcrobotDomain:
     joints = JOINTS
     # What the learning loop (lsq.td.learn) writes: the giant swing's rotation counts and
     # sustained-giant-swing flag mean nothing here; success (lsq.metrics) replaces them.
-    dropped_columns = (
-        "forward_rotations",
-        "backward_rotations",
-        "rotations",
-        "first_swing_step",
-        "giant_swing",
-    )
-    greedy_columns = {
-        "greedy_reward": "total_reward",
-        "greedy_stagnant": "stagnant",
-        "greedy_success": "success",
-        "greedy_loop_period": "loop_period",
-    }
+    dropped_columns = GOAL_DROPPED_COLUMNS
+    greedy_columns = GOAL_GREEDY_COLUMNS
 
     def __init__(self, cfg: AcrobotTaskConfig, n_trials: int):
         self.cfg = cfg

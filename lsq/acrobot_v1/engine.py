@@ -32,6 +32,7 @@ from lsq.acrobot_v1.config import AcrobotV1TaskConfig
 from lsq.acrobot_v1.discretise import Discretiser, n_actions, n_states
 from lsq.acrobot_v1.dynamics import DT, GOAL_HEIGHT, Integrator
 from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome
+from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
 
 # gymnasium's AcrobotEnv.reset: each state variable uniform on [low, high], then float32.
 START_LOW, START_HIGH = -0.1, 0.1
@@ -48,20 +49,8 @@ class AcrobotV1Domain:
     state_columns = STATE_COLUMNS
     # The giant swing's rotation counts and sustained-giant-swing flag mean nothing here;
     # success (the goal reached) replaces them (as dm_control's acrobot, lsq.acrobot).
-    dropped_columns = (
-        "forward_rotations",
-        "backward_rotations",
-        "rotations",
-        "first_swing_step",
-        "giant_swing",
-    )
-    greedy_columns = {
-        "greedy_reward": "total_reward",
-        "greedy_stagnant": "stagnant",
-        "greedy_success": "success",
-        "greedy_loop_period": "loop_period",
-        "greedy_steps": "steps",
-    }
+    dropped_columns = GOAL_DROPPED_COLUMNS
+    greedy_columns = {**GOAL_GREEDY_COLUMNS, "greedy_steps": "steps"}
 
     def __init__(self, cfg: AcrobotV1TaskConfig, n_trials: int):
         self.cfg = cfg
