@@ -217,10 +217,14 @@ experiments:
       q_egreedy_tuned: {tuned: swing_tuning, group: q_egreedy}
       q_softmax_tuned: {tuned: swing_tuning, group: q_softmax}
     robustness:
-      variants: [ls_q_global, ls_q_per_state, ls_q_discounted, ls_q_aspiration,
+      variants: &ls_q_readings [ls_q_global, ls_q_per_state, ls_q_discounted, ls_q_aspiration,
         ls_q_aspiration_running, ls_q_td_sign, ls_q_advantage_sign, ls_q_softmax,
         ls_q_aspiration_softmax]
       baselines: [q_egreedy_tuned, q_softmax_tuned]
+      # every robustness experiment is sized by this, declared before any run: power >= 0.8
+      # to detect a standardised paired effect of 0.8 after Holm over its 9 readings, which
+      # takes 26 paired trials (python -m lsq.power --effect 0.8 --tests 9; docs/design.md)
+      power: &robustness_power {effect: 0.8, power: 0.8}
     scales:
       smoke:
         trials: 2
@@ -233,12 +237,11 @@ experiments:
         chunk: 3
         trial: [task.episodes=4]
         problems: [default, no_velocity_sign]
-      # 10 trials x 20 episodes (+1 greedy) on six domains (hands_state runs at
-      # no scale: add it here): 54 specifications x 10 paired trials, about 770 s of job
-      # time; 7 domains x 40 episodes took 1760 s and the DAG 48 min (docs/performance.md)
+      # 26 trials (the power calculation above) x 20 episodes (+1 greedy) on six domains
+      # (hands_state runs at no scale: add it here): 54 specifications x 26 paired trials
       paper:
-        trials: 10
-        chunk: 10
+        trials: 26
+        chunk: 26
         trial: [task.episodes=20]
         problems: [default, bins6, bins24, no_velocity_sign, reward_rotation, hard]
 
@@ -369,6 +372,51 @@ experiments:
       quick: {trials: 2, chunk: 2, trial: [task.episodes=8], stack: true}
       paper: {trials: 10, chunk: 10, trial: [task.episodes=150]}
 
+  acrobot_v1_robustness:
+    description: >-
+      Robustness of claims 2 and 3 on Acrobot-v1: every LS-Q reading of docs/ls_q.md on the
+      task as declared and on its tabular state one interval coarser and one finer, against
+      the tuned Q-learning of acrobot_v1_tuning; as swing_robustness (lsq.robustness).
+    analysis: acrobot_v1_robustness
+    seed: 20130402
+    trial: [task=acrobot_v1, task.greedy_evaluations=1]
+    batch: all
+    # Declared before any run, with their reasons: Sutton's (1996) 6 intervals per
+    # variable are a choice of ours (docs/acrobot_v1.md); one interval fewer and one more
+    # on every variable (625 and 2401 states, against 1296) ask whether the verdict rests
+    # on that choice.
+    problems:
+      default: []
+      bins5: [task.theta1_bins=5, task.theta2_bins=5, task.dtheta1_bins=5, task.dtheta2_bins=5]
+      bins7: [task.theta1_bins=7, task.theta2_bins=7, task.dtheta1_bins=7, task.dtheta2_bins=7]
+    # the readings of swing_robustness, each alone, and this task's tuned baselines
+    conditions:
+      ls_q_global: [agent=ls_q]
+      ls_q_per_state: [agent=ls_q, agent.normalize=per_state]
+      ls_q_discounted: [agent=ls_q, agent.count=discounted]
+      ls_q_aspiration: [agent=ls_q, agent.normalize=aspiration]
+      ls_q_aspiration_running: [agent=ls_q, agent.normalize=aspiration, agent.aspiration=running]
+      ls_q_td_sign: [agent=ls_q, agent.table=td_sign]
+      ls_q_advantage_sign: [agent=ls_q, agent.table=advantage_sign]
+      ls_q_softmax: [agent=ls_q, agent.selection=softmax]
+      ls_q_aspiration_softmax: [agent=ls_q, agent.normalize=aspiration, agent.selection=softmax]
+      q_egreedy_tuned: {tuned: acrobot_v1_tuning, group: q_egreedy}
+      q_softmax_tuned: {tuned: acrobot_v1_tuning, group: q_softmax}
+    robustness:
+      variants: *ls_q_readings
+      baselines: [q_egreedy_tuned, q_softmax_tuned]
+      power: *robustness_power
+    scales:
+      smoke:
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=3, task.episode_steps=100]
+        problems: [default, bins5]
+        stack: true
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=4], problems: [default, bins5], stack: true}
+      # 26 trials (the power calculation) x 150 episodes, the length its tuning chose at
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=150]}
+
   cartpole:
     description: >-
       dm_control's cartpole swing-up (suite.cartpole swingup, model and dense reward as
@@ -406,6 +454,54 @@ experiments:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
       quick: {trials: 2, chunk: 2, trial: [task.episodes=3], stack: true}
       paper: {trials: 10, chunk: 10, trial: [task.episodes=40]}
+
+  cartpole_robustness:
+    description: >-
+      Robustness of claims 2 and 3 on the cartpole swing-up: every LS-Q reading of
+      docs/ls_q.md on the task as declared, with the pole angle's bins halved and doubled,
+      and without the velocity signs, against the tuned Q-learning of cartpole_tuning; as
+      swing_robustness (lsq.robustness).
+    analysis: cartpole_robustness
+    seed: 20130502
+    trial: [task=cartpole, task.greedy_evaluations=1]
+    batch: all
+    # Declared before any run, with their reasons: the 12 angle bins are ours
+    # (docs/cartpole.md); halved and doubled as the giant swing's bar angle is; without the
+    # velocity signs the state is the pole's and cart's position alone, the giant swing's
+    # no_velocity_sign (the paper's incomplete state).
+    problems:
+      default: []
+      angle_bins6: [task.angle_bins=6]
+      angle_bins24: [task.angle_bins=24]
+      no_velocity_sign: [task.velocity_sign=false]
+    conditions:
+      # the readings of swing_robustness, each alone, and this task's tuned baselines
+      ls_q_global: [agent=ls_q]
+      ls_q_per_state: [agent=ls_q, agent.normalize=per_state]
+      ls_q_discounted: [agent=ls_q, agent.count=discounted]
+      ls_q_aspiration: [agent=ls_q, agent.normalize=aspiration]
+      ls_q_aspiration_running: [agent=ls_q, agent.normalize=aspiration, agent.aspiration=running]
+      ls_q_td_sign: [agent=ls_q, agent.table=td_sign]
+      ls_q_advantage_sign: [agent=ls_q, agent.table=advantage_sign]
+      ls_q_softmax: [agent=ls_q, agent.selection=softmax]
+      ls_q_aspiration_softmax: [agent=ls_q, agent.normalize=aspiration, agent.selection=softmax]
+      q_egreedy_tuned: {tuned: cartpole_tuning, group: q_egreedy}
+      q_softmax_tuned: {tuned: cartpole_tuning, group: q_softmax}
+    robustness:
+      variants: *ls_q_readings
+      baselines: [q_egreedy_tuned, q_softmax_tuned]
+      power: *robustness_power
+    scales:
+      smoke:
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=3, task.episode_steps=200]
+        problems: [default, no_velocity_sign]
+        stack: true
+      quick:
+        {trials: 3, chunk: 3, trial: [task.episodes=3], problems: [default, no_velocity_sign], stack: true}
+      # 26 trials (the power calculation) x 40 episodes, the length its tuning chose at
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=40]}
 
 # The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.  A claim with
@@ -486,6 +582,7 @@ claims:
     target: ls_q
     baselines: [q_egreedy, q_softmax]
     first: first_success_episode
+    robustness: acrobot_v1_robustness
   ls_q_avoids_stagnant_loops_acrobot_v1:
     statement: >-
       Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
@@ -497,6 +594,7 @@ claims:
     target: ls_q
     baselines: [q_egreedy, q_softmax]
     first: first_success_episode
+    robustness: acrobot_v1_robustness
   ls_q_learns_faster_tuned_acrobot_v1:
     statement: >-
       LS-Q learns faster than Q-learning on gymnasium's Acrobot-v1, each with its
@@ -508,6 +606,7 @@ claims:
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
     first: first_success_episode
+    robustness: acrobot_v1_robustness
   ls_q_avoids_stagnant_loops_tuned_acrobot_v1:
     statement: >-
       Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
@@ -519,6 +618,7 @@ claims:
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
     first: first_success_episode
+    robustness: acrobot_v1_robustness
   ls_q_learns_faster_cartpole:
     statement: LS-Q learns faster than Q-learning on dm_control's cartpole swing-up (dense reward per episode).
     family: ls_q_learns_faster
@@ -528,6 +628,7 @@ claims:
     target: ls_q
     baselines: [q_egreedy, q_softmax]
     first: first_success_episode
+    robustness: cartpole_robustness
   ls_q_avoids_stagnant_loops_cartpole:
     statement: >-
       Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
@@ -539,6 +640,7 @@ claims:
     target: ls_q
     baselines: [q_egreedy, q_softmax]
     first: first_success_episode
+    robustness: cartpole_robustness
   ls_q_learns_faster_tuned_cartpole:
     statement: >-
       LS-Q learns faster than Q-learning on dm_control's cartpole swing-up, each with its
@@ -550,6 +652,7 @@ claims:
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
     first: first_success_episode
+    robustness: cartpole_robustness
   ls_q_avoids_stagnant_loops_tuned_cartpole:
     statement: >-
       Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, on
@@ -561,3 +664,4 @@ claims:
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
     first: first_success_episode
+    robustness: cartpole_robustness

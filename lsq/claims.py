@@ -53,7 +53,8 @@ class Verdict:
     # Each condition's gain over the random-action level, where the judge is gated on it.
     learning: str = ""
     # How robust the verdict is (lsq.summary.robustness_text): a mapping with holds,
-    # specifications, fails (and not_testable, rule, table), or a sentence; None: no line.
+    # specifications, fails (and the other causes of lsq.robustness.claim_counts, rule,
+    # table), or a sentence; None: no line.
     robustness: dict | str | None = None
 
 

@@ -747,6 +747,55 @@ def specification_curve(robust: pd.DataFrame, metric: str) -> plt.Figure:
     return fig
 
 
+def specification_curves(robusts: dict[str, pd.DataFrame], metric: str) -> plt.Figure:
+    """Return the specification curves of one metric on several tasks side by side
+    (``robusts``: task -> its robustness rows, lsq.robustness), each panel on its own
+    scale (the tasks' rewards differ in unit): every specification's effect, the LS-Q
+    variant minus the best tuned baseline (mean and 95% CI), sorted.  Black: both sides
+    learn (filled: Holm-significant, open: not); grey: the reading does not learn; a
+    cross: a negative control (no tuned baseline learns there)."""
+    tasks = [t for t, r in robusts.items() if not r.empty and (r["metric"] == metric).any()]
+    fig, axes = plt.subplots(
+        1, max(1, len(tasks)), figsize=(MAX_WIDTH_IN, 3.0), squeeze=False, sharey=False
+    )
+    for ax, task in zip(axes[0], tasks, strict=False):
+        data = robusts[task]
+        data = data[data["metric"] == metric].sort_values(["diff_mean", "problem", "variant"])
+        x = np.arange(len(data))
+        learns = data["learns"].astype(bool).to_numpy()
+        control = ~data["baseline_learns"].astype(bool).to_numpy()
+        significant = (data["p_holm"] < 0.05).to_numpy()
+        judged = learns & ~control
+        colours = np.where(judged, "black", "#9A9A9A")
+        ax.vlines(x, data["ci_low"], data["ci_high"], color=colours, lw=1.0)
+        for mask, face in (
+            (judged & significant, None),
+            (~(judged & significant) & ~control, "white"),
+        ):
+            ax.scatter(
+                x[mask],
+                data["diff_mean"].to_numpy()[mask],
+                facecolor=face if face else colours[mask],
+                edgecolor=colours[mask],
+                s=14,
+                zorder=3,
+            )
+        ax.scatter(
+            x[control], data["diff_mean"].to_numpy()[control], marker="x", color="#9A9A9A", s=14
+        )
+        ax.axhline(0, color=palette.BASELINE, lw=1.0)
+        ax.set_title(f"{task}: {len(data)} specifications", fontsize=9)
+        ax.set_xticks([])
+        ax.set_xlabel("specification, sorted by effect")
+    if tasks:
+        better = "lower" if bool(robusts[tasks[0]]["lower_is_better"].iloc[0]) else "higher"
+        axes[0][0].set_ylabel(
+            f"{LABELS.get(metric, metric)}\nreading − best tuned Q ({better} better)"
+        )
+    fig.tight_layout()
+    return fig
+
+
 def swing_robustness_figures(
     table: pd.DataFrame, stats: dict[str, pd.DataFrame], outdir: Path, extra: dict
 ) -> None:
@@ -944,6 +993,8 @@ def expected_figures(analysis: str, conditions: list[str]) -> list[str]:
         "swing": ("learning_curve", "first_swing", "stagnant_loops", "filmstrip", "phase_portrait"),
         "swing_sensitivity": ("sensitivity_final_reward", "sensitivity_learning_reward"),
         "swing_robustness": ("specification_curve_learning_reward",),
+        "acrobot_v1_robustness": ("specification_curve_learning_reward",),
+        "cartpole_robustness": ("specification_curve_learning_reward",),
         "acrobot": ("learning_curve", "first_success", "stagnant_loops"),
         "acrobot_v1": ("learning_curve", "first_success", "stagnant_loops"),
         "cartpole": ("learning_curve", "first_success", "stagnant_loops"),
@@ -961,6 +1012,8 @@ FIGURES: dict[str, Callable[[pd.DataFrame, dict[str, pd.DataFrame], Path, dict],
     "swing_sensitivity": swing_sensitivity_figures,
     "swing_tuning": swing_tuning_figures,
     "swing_robustness": swing_robustness_figures,
+    "acrobot_v1_robustness": swing_robustness_figures,
+    "cartpole_robustness": swing_robustness_figures,
     "acrobot": acrobot_figures,
     "acrobot_v1": acrobot_v1_figures,
     "cartpole": acrobot_figures,

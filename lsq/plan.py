@@ -280,6 +280,13 @@ class Experiment:
         shared = sorted(set(variants) & set(baselines))
         if shared:
             raise ConfigError(f"{where}: {shared} are both variants and baselines")
+        untuned = [name for name in baselines if name not in self.tuned]
+        if untuned:
+            raise ConfigError(
+                f"{where}.baselines: {untuned} are not tuned conditions ({{tuned: <tuning "
+                "experiment of this task>, group: ...}): the specifications compare each "
+                "reading with Q-learning tuned on the same task"
+            )
 
     def _expand_tuning(self) -> None:
         """Add a condition ``<group>.<candidate>`` for every candidate of every tuning group.
@@ -736,9 +743,17 @@ class Plan:
         return [name for name, e in self.experiments.items() if "robustness" in e.spec]
 
     def robustness_spec(self, experiment: str) -> dict:
-        """Return what :mod:`lsq.robustness` needs: the variants and the baselines."""
+        """Return what :mod:`lsq.robustness` needs: the variants, the baselines, the
+        analysis whose summaries the trials hold and the effect its power is sized for."""
+        from lsq.robustness import EFFECT
+
         robust = self.experiments[experiment].spec["robustness"]
-        return {"variants": list(robust["variants"]), "baselines": list(robust["baselines"])}
+        return {
+            "variants": list(robust["variants"]),
+            "baselines": list(robust["baselines"]),
+            "analysis": self.analysis(experiment),
+            "effect": float(robust.get("power", {}).get("effect", EFFECT)),
+        }
 
     def analysis(self, experiment: str) -> str:
         """Return the analysis kind of an experiment (bandit, bandit_grid, swing, ...)."""

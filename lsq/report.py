@@ -318,6 +318,21 @@ def forest_rows(effects: pd.DataFrame, families: list[dict]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def embed_figure(fig, alt: str) -> Markup:
+    """Return a matplotlib figure as an embedded PNG <img> at its printed size (closed)."""
+    from lsq import figures
+
+    buffer = bytes_io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=figures.DPI, bbox_inches="tight")
+    figures.plt.close(fig)
+    data = buffer.getvalue()
+    width, height = (round(x * CSS_PX_PER_INCH / figures.DPI) for x in image_size(data))
+    encoded = base64.b64encode(data).decode("ascii")
+    return Markup(
+        f'<img alt="{alt}" width="{width}" height="{height}" src="data:image/png;base64,{encoded}">'
+    )
+
+
 def forest(effects: pd.DataFrame, families: list[dict]) -> list[Markup]:
     """Return the forest plot of every claim's decisive effects, embedded: one image per
     printed page (lsq.figures.forest_plots); empty without an effect."""
@@ -326,28 +341,50 @@ def forest(effects: pd.DataFrame, families: list[dict]) -> list[Markup]:
         return []
     from lsq import figures
 
-    images = []
     pages = figures.forest_plots(rows)
+    images = []
     for page, fig in enumerate(pages, start=1):
-        buffer = bytes_io.BytesIO()
-        fig.savefig(buffer, format="png", dpi=figures.DPI, bbox_inches="tight")
-        figures.plt.close(fig)
-        data = buffer.getvalue()
-        width, height = (round(x * CSS_PX_PER_INCH / figures.DPI) for x in image_size(data))
-        encoded = base64.b64encode(data).decode("ascii")
         part = f", part {page} of {len(pages)}" if len(pages) > 1 else ""
         alt = (
             f"Forest plot{part}: each claim's decisive effects, standardised, with their "
             "95% confidence intervals, grouped by claim and task, oriented so that right of "
             "the vertical no-effect line favours the target; each row's raw effect beside it"
         )
-        images.append(
-            Markup(
-                f'<img alt="{alt}" width="{width}" height="{height}" '
-                f'src="data:image/png;base64,{encoded}">'
-            )
-        )
+        images.append(embed_figure(fig, alt))
     return images
+
+
+SPECIFICATION_METRIC = "learning_reward"  # claim 2's: the curves shown side by side
+
+
+def robustness_by_task(claim_specs: dict, evidence: dict) -> dict[str, pd.DataFrame]:
+    """Return each task's robustness rows (task: the ``task`` of the first claim whose
+    ``robustness`` names the study), in the claims' order."""
+    out: dict[str, pd.DataFrame] = {}
+    for claim in claim_specs.values():
+        source = claim.get("robustness")
+        found = evidence.get(source)
+        if found is None or found.robustness.empty:
+            continue
+        task = claim.get("task") or source
+        out.setdefault(task, found.robustness)
+    return out
+
+
+def specification_curves(robusts: dict[str, pd.DataFrame]) -> Markup | str:
+    """Return the tasks' specification curves of claim 2's metric side by side, embedded,
+    or "" without two tasks' studies."""
+    from lsq import figures
+
+    if len(robusts) < 2:
+        return ""
+    fig = figures.specification_curves(robusts, SPECIFICATION_METRIC)
+    alt = (
+        "Specification curves side by side, one panel per task: every LS-Q reading on every "
+        "declared variant of the task, its learning reward minus the best tuned "
+        "Q-learning's, with 95% confidence intervals, sorted by effect"
+    )
+    return embed_figure(fig, alt)
 
 
 def drawn_problems(conditions: dict) -> set[str]:
@@ -642,6 +679,7 @@ def build(args: argparse.Namespace) -> str:
                 "short_robustness": summary.robustness_text(verdict, short=True),
                 # every specification of the robustness study, with the rule for "holds"
                 **robustness_view(verdict),
+                "robustness_counts": verdict.robustness,
                 "summary": verdict.summary,
                 "learning": verdict.learning,  # gain over the random level (claims 2, 3)
                 "rule": caption_html(verdict.rule),  # ``literals`` as <code>
@@ -675,10 +713,15 @@ def build(args: argparse.Namespace) -> str:
             "tally": summary.family_tally([by_id[m]["verdict"] for m in members], short=True)
             if len(members) > 1
             else "",
+            # "holds in k of n specifications over the tasks (...)", the fragile tasks
+            "robustness": summary.family_robustness(
+                [(by_id[m]["task"], by_id[m]["robustness_counts"]) for m in members]
+            ),
         }
         for head, members in claims.families(claim_specs).items()
     ]
     for family in families:
+        family["head"]["family_robustness"] = family["robustness"]
         for member in family["members"][1:]:
             member["head"] = family["head"]
     effects = pd.concat(decisive, ignore_index=True) if decisive else pd.DataFrame()
@@ -709,6 +752,7 @@ def build(args: argparse.Namespace) -> str:
         claims=verdicts,
         families=families,
         forest=forest(effects, families),
+        specification_curves=specification_curves(robustness_by_task(claim_specs, evidence)),
         forest_cap=f"{FOREST_CAP_SD:g}",
         long_table=LONG_TABLE,
         provenance=provenance,

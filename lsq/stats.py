@@ -314,6 +314,11 @@ ANALYSES = {
     # robustness (lsq.robustness): LS-Q variants x domain variants against the tuned
     # baselines, paired by trial there (same seed, same random first episode)
     "swing_robustness": Analysis("episode", ("reward",), SWING_SUMMARIES, True, "experiment"),
+    # the same on the standard tasks, with their goal's summaries
+    "acrobot_v1_robustness": Analysis(
+        "episode", ("steps", "reward"), EPISODIC_SUMMARIES, True, "experiment"
+    ),
+    "cartpole_robustness": Analysis("episode", ("reward",), GOAL_SUMMARIES, True, "experiment"),
 }
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+import numpy as np
 import pandas as pd
 
 from lsq import claims, precision
@@ -305,11 +306,24 @@ def rule_gist(rule: str) -> str:
     return " ".join(s[0].upper() + s[1:] for s in gist)
 
 
+# The causes of a robustness study's counts (lsq.robustness.claim_counts), as the lines
+# name them after holds: (key, long phrase, short phrase).
+CAUSES = (
+    ("fails", "fails in {}", "{} fail"),
+    ("inconclusive", "inconclusive in {}", "{} inconclusive"),
+    ("reading_still", "the reading does not learn in {}", "{} the reading does not learn"),
+    # the old key of the same cause, in counts made by hand (claim 1's grid has none)
+    ("not_testable", "not testable in {} (the variant does not learn)", "{} not testable"),
+)
+
+
 def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
-    """Return "holds in k of n specifications, fails in m" when the verdict carries the
+    """Return "holds in k of n specifications, fails in m, ..." when the verdict carries the
     robustness study's counts (``verdict.robustness``: a mapping with ``holds``,
-    ``specifications`` and ``fails``, or a sentence), else "" (``short``: for the summary
-    table, "k of n specifications hold, m fail, t not testable", m and t left out at 0)."""
+    ``specifications`` and the causes of lsq.robustness.claim_counts, or a sentence),
+    else "" (``short``: for the summary table, "k of n specifications hold, m fail, ...",
+    causes at 0 left out).  Negative controls (no tuned baseline learns) are named apart:
+    they are not among the n."""
     robust = getattr(verdict, "robustness", None)
     if not robust:
         return ""
@@ -318,17 +332,66 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
     holds, total = robust.get("holds"), robust.get("specifications", robust.get("n"))
     if holds is None or total is None:
         return ""
+    controls = robust.get("baseline_still") or 0
     if short:
-        counts = [(robust.get("fails"), "fail"), (robust.get("not_testable"), "not testable")]
-        return f"{holds} of {total} specifications hold" + "".join(
-            f", {k} {word}" for k, word in counts if k
+        text = f"{holds} of {total} specifications hold" + "".join(
+            ", " + brief.format(robust[key]) for key, _, brief in CAUSES if robust.get(key)
         )
+        return text + (f"; {controls} negative controls" if controls else "")
     text = f"holds in {holds} of {total} specifications"
     if robust.get("fails") is not None:
-        text += f", fails in {robust['fails']}"
-    if robust.get("not_testable"):
-        text += f", not testable in {robust['not_testable']} (the variant does not learn)"
+        text += ", " + CAUSES[0][1].format(robust["fails"])
+    text += "".join(
+        ", " + phrase.format(robust[key]) for key, phrase, _ in CAUSES[1:] if robust.get(key)
+    )
+    if controls:
+        names = ", ".join(robust.get("controls") or [])
+        text += (
+            f"; {controls} more on negative controls, where no tuned baseline learns "
+            f"({names}): not counted"
+        )
+    if robust.get("trials") and np.isfinite(robust.get("power", np.nan)):
+        text += (
+            f"; at {robust['trials']} paired trials each counted test has power "
+            f"{robust['power']:.2f} to detect a standardised effect of "
+            f"{robust.get('effect', 0.8):g} after Holm"
+        )
     return text
+
+
+def fragile_text(task: str, robust: dict | str | None) -> str:
+    """Return "on <task> the verdict flips with the reading: it holds with ..., fails with
+    ..." when some readings hold and others fail there (lsq.robustness.flips), else ""."""
+    if not isinstance(robust, dict) or not robust.get("flips"):
+        return ""
+    flips = robust["flips"]
+    return (
+        f"on {task} the verdict flips with the reading: it holds with "
+        f"{', '.join(flips['holds'])} and fails with {', '.join(flips['fails'])}"
+    )
+
+
+def family_robustness(members: list[tuple[str, dict | str | None]]) -> str:
+    """Return a claim family's robustness line over its tasks (``members``: (task, the
+    verdict's robustness) per claim of the family): "holds in k of n specifications over
+    the t tasks (giant swing a of b, ...), fails in m", then each fragile task's flip, or
+    "" where fewer than two tasks have a study."""
+    counted = [(task, r) for task, r in members if isinstance(r, dict) and "holds" in r]
+    if len(counted) < 2:
+        return ""
+    total = {k: sum(int(r.get(k) or 0) for _, r in counted) for k in ("holds", "specifications")}
+    per_task = ", ".join(f"{task} {r['holds']} of {r['specifications']}" for task, r in counted)
+    text = (
+        f"holds in {total['holds']} of {total['specifications']} specifications over the "
+        f"{len(counted)} tasks ({per_task})"
+    )
+    for key, phrase, _ in CAUSES[:3]:
+        count = sum(int(r.get(key) or 0) for _, r in counted)
+        if count or key == "fails":
+            text += ", " + phrase.format(count)
+    fragile = [fragile_text(task, r) for task, r in counted]
+    fragile = [f for f in fragile if f]
+    return text + ("; " + "; ".join(fragile) if fragile else "")
 
 
 def family_tally(verdicts: list[str], *, short: bool = False) -> str:

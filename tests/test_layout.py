@@ -35,7 +35,7 @@ LATER_DOMAINS = ("lsq.acrobot_v1", "lsq.cartpole")
 PIPELINE = (
     "lsq.plan", "lsq.trial", "lsq.tables", "lsq.stats", "lsq.figures", "lsq.claims",
     "lsq.report", "lsq.robustness", "lsq.summary", "lsq.tuning", "lsq.batch",
-    "lsq.trajectories",
+    "lsq.trajectories", "lsq.power",
 )  # fmt: skip
 # (name, peers: whether its packages may not import each other, its modules or packages)
 LAYERS = (

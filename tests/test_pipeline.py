@@ -86,6 +86,24 @@ def test_a_stacked_scale_runs_the_untuned_and_the_tuned_conditions_in_one_job_ea
     assert (table.groupby("condition").trial.nunique() == size).all()
 
 
+def test_report_counts_every_tasks_specifications_by_cause(smoke_run):
+    for study in ("swing_robustness", "acrobot_v1_robustness", "cartpole_robustness"):
+        rows = pd.read_csv(smoke_run / f"results/stats/{study}/robustness.csv")
+        assert rows["power"].between(0, 1).all() and (rows["tests"] == 9).all()
+        assert rows["baseline_learns"].dtype == bool
+    html = (smoke_run / "paper/build/report.html").read_text()
+    assert 'id="specification-curves"' in html
+    # claim 2's family line: every task's count, one sum
+    line = re.search(
+        r"holds in (\d+) of (\d+) specifications over the 3 tasks \(giant swing (\d+) of "
+        r"(\d+), Acrobot-v1 (\d+) of (\d+), cartpole swing-up (\d+) of (\d+)\)",
+        html,
+    )
+    assert line, "no family robustness line"
+    holds, total, *per_task = (int(x) for x in line.groups())
+    assert holds == sum(per_task[0::2]) and total == sum(per_task[1::2])
+
+
 def test_resolved_config_is_saved_beside_every_trial_table(smoke_run):
     tables = sorted((smoke_run / "results/trials").rglob("*.parquet"))
     assert tables

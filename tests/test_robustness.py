@@ -10,9 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from lsq import claims, robustness, stats, summary
+from lsq import claims, power, robustness, stats, summary
 from lsq.plan import Plan
 from lsq.validation import ConfigError
+from tests.conftest import trim_claims
 
 TRIALS = 8
 
@@ -89,8 +90,11 @@ def test_holm_correction_runs_over_the_variants_on_one_domain():
     assert p1["p_holm"].to_numpy() == pytest.approx(p1["p_value"].to_numpy())
 
 
-def robust_rows(specs: dict[tuple[str, str], dict[str, str]], learns: set) -> pd.DataFrame:
-    """Robustness rows: {(problem, variant): {metric: outcome}}, learns: the specs that learn."""
+def robust_rows(
+    specs: dict[tuple[str, str], dict[str, str]], learns: set, controls: tuple = ()
+) -> pd.DataFrame:
+    """Robustness rows: {(problem, variant): {metric: outcome}}, learns: the specs that
+    learn, controls: the problems where no baseline learns."""
     rows = []
     for (problem, variant), outcomes in specs.items():
         for metric, outcome in outcomes.items():
@@ -106,6 +110,9 @@ def robust_rows(specs: dict[tuple[str, str], dict[str, str]], learns: set) -> pd
                     "lower_is_better": robustness.lower_is_better(metric),
                     "outcome": outcome,
                     "learns": (problem, variant) in learns,
+                    "baseline_learns": problem not in controls,
+                    "n": 26,
+                    "power": 0.815,
                 }
             )
     return pd.DataFrame(rows)
@@ -114,23 +121,45 @@ def robust_rows(specs: dict[tuple[str, str], dict[str, str]], learns: set) -> pd
 B, W, N = robustness.BETTER, robustness.WORSE, robustness.NEITHER
 
 
-def test_claim_2_holds_fails_and_is_untestable_where_the_rule_says():
+def test_claim_2_holds_fails_and_sorts_the_rest_by_cause():
     specs = {
         ("a", "v1"): {"learning_reward": B},  # holds
         ("a", "v2"): {"learning_reward": W},  # fails
-        ("b", "v1"): {"learning_reward": N},  # neither
-        ("b", "v2"): {"learning_reward": B},  # better, but does not learn: not testable
+        ("b", "v1"): {"learning_reward": N},  # inconclusive
+        ("b", "v2"): {"learning_reward": B},  # better, but does not learn
+        ("c", "v1"): {"learning_reward": W},  # no baseline learns on c: a negative control
+        ("c", "v2"): {"learning_reward": B},
     }
-    learns = {("a", "v1"), ("a", "v2"), ("b", "v1")}
-    counts = robustness.claim_counts(robust_rows(specs, learns), "swing_learns_faster")
-    assert {k: counts[k] for k in ("holds", "specifications", "fails", "not_testable")} == {
+    learns = {("a", "v1"), ("a", "v2"), ("b", "v1"), ("c", "v1"), ("c", "v2")}
+    counts = robustness.claim_counts(
+        robust_rows(specs, learns, controls=("c",)), "swing_learns_faster"
+    )
+    keys = ("holds", "specifications", "fails", "inconclusive", "reading_still", "baseline_still")
+    assert {k: counts[k] for k in keys} == {
         "holds": 1,
-        "specifications": 4,
+        "specifications": 4,  # the control's two are not counted
         "fails": 1,
-        "not_testable": 1,
+        "inconclusive": 1,
+        "reading_still": 1,
+        "baseline_still": 2,
     }
+    assert counts["controls"] == ["c"]
     outcome = counts["table"].set_index(["problem", "variant"])["outcome"]
-    assert outcome[("b", "v2")] == "not testable" and outcome[("b", "v1")] == "neither"
+    assert outcome[("b", "v2")] == robustness.READING_STILL
+    assert outcome[("b", "v1")] == robustness.INCONCLUSIVE
+    assert outcome[("c", "v1")] == outcome[("c", "v2")] == robustness.BASELINE_STILL
+    # v1 holds on a, v2 fails on a: the verdict flips with the reading (controls aside)
+    assert counts["flips"] == {"holds": ["v1"], "fails": ["v2"]}
+    line = summary.robustness_text(claims.Verdict("x", "", "", robustness=counts))
+    assert line.startswith(
+        "holds in 1 of 4 specifications, fails in 1, inconclusive in 1, the reading does "
+        "not learn in 1; 2 more on negative controls, where no tuned baseline learns (c): "
+        "not counted; at 26 paired trials each counted test has power 0.81"
+    )
+    assert summary.robustness_text(claims.Verdict("x", "", "", robustness=counts), short=True) == (
+        "1 of 4 specifications hold, 1 fail, 1 inconclusive, 1 the reading does not learn; "
+        "2 negative controls"
+    )
 
 
 def test_claim_3_needs_less_looping_and_no_worse_end():
@@ -139,13 +168,39 @@ def test_claim_3_needs_less_looping_and_no_worse_end():
         ("a", "v1"): loops,  # holds
         ("a", "v2"): {**loops, "giant_swing_at_end": W},  # avoids loops by doing worse: fails
         ("a", "v3"): {**loops, "greedy_stagnant": W},  # more stuck on one measure: fails
-        ("a", "v4"): {**loops, "stagnant_fraction": N},  # neither
+        ("a", "v4"): {**loops, "stagnant_fraction": N},  # inconclusive
+        # a task with a goal ends worse on its success rate
+        ("a", "v5"): {"stagnant_fraction": B, "greedy_stagnant": N, "success_at_end": W},
     }
     learns = set(specs)
     counts = robustness.claim_counts(robust_rows(specs, learns), "swing_avoids_stagnant_loops")
-    assert (counts["holds"], counts["specifications"], counts["fails"]) == (1, 4, 2)
+    assert (counts["holds"], counts["specifications"], counts["fails"]) == (1, 5, 3)
     line = summary.robustness_text(claims.Verdict("x", "", "", robustness=counts))
-    assert line == "holds in 1 of 4 specifications, fails in 2"
+    assert line.startswith("holds in 1 of 5 specifications, fails in 3, inconclusive in 1;")
+
+
+def test_family_line_sums_the_tasks_and_names_the_fragile_one():
+    def counts(holds, total, fails, flips=None):
+        return {"holds": holds, "specifications": total, "fails": fails, "inconclusive": 1,
+                "reading_still": total - holds - fails - 1, "flips": flips}  # fmt: skip
+
+    line = summary.family_robustness(
+        [
+            ("giant swing", counts(0, 24, 20)),
+            (
+                "Acrobot-v1",
+                counts(5, 27, 10, {"holds": ["ls_q_aspiration"], "fails": ["ls_q_global"]}),
+            ),
+            ("cartpole swing-up", "robustness study c not in this run"),
+        ]
+    )
+    assert line == (
+        "holds in 5 of 51 specifications over the 2 tasks (giant swing 0 of 24, Acrobot-v1 "
+        "5 of 27), fails in 30, inconclusive in 2, the reading does not learn in 14; on "
+        "Acrobot-v1 the verdict flips with the reading: it holds with ls_q_aspiration and "
+        "fails with ls_q_global"
+    )
+    assert summary.family_robustness([("giant swing", counts(0, 24, 20))]) == ""
 
 
 def test_robustness_line_names_the_untestable_specifications():
@@ -154,6 +209,23 @@ def test_robustness_line_names_the_untestable_specifications():
     assert summary.robustness_text(verdict) == (
         "holds in 0 of 3 specifications, fails in 1, not testable in 2 (the variant does not learn)"
     )
+
+
+def test_a_problem_where_no_baseline_learns_is_a_negative_control_in_the_rows():
+    trials = trial_table(
+        {
+            ("d", "v"): {"learning_reward": steps(150.0, 2.0), "gain_over_random": LEARNS},
+            ("d", "b"): {"learning_reward": steps(140.0), "gain_over_random": LEARNS},
+            ("flat", "v"): {"learning_reward": steps(150.0, 2.0), "gain_over_random": LEARNS},
+            ("flat", "b"): {"learning_reward": steps(140.0), "gain_over_random": STILL},
+        }
+    )
+    rows = robustness.effects(trials, ["v"], ["b"]).set_index("problem")
+    assert bool(rows.loc["d", "baseline_learns"]) and rows.loc["d", "baselines_learning"] == "b"
+    assert not bool(rows.loc["flat", "baseline_learns"])
+    # one reading per family, 8 trials: the power of the Bonferroni-level signed-rank test
+    assert (rows["tests"] == 1).all()
+    assert rows["power"].iloc[0] == pytest.approx(power.paired_power(8, 0.8, 0.05, 1))
 
 
 def test_claim_1_counts_the_grid_problems_won_and_lost():
@@ -211,7 +283,9 @@ def test_claims_2_and_3_read_the_robustness_study():
     claim = {"judge": "swing_learns_faster", "experiments": ["s"], "target": "ls_q",
              "baseline": "q", "robustness": "r"}  # fmt: skip
     verdict = claims.judge(claim, evidence)
-    assert summary.robustness_text(verdict) == "holds in 0 of 1 specifications, fails in 1"
+    assert summary.robustness_text(verdict).startswith(
+        "holds in 0 of 1 specifications, fails in 1;"
+    )
     # without the study in the run, the line says so rather than vanishing
     del evidence["r"]
     assert "not in this run" in summary.robustness_text(claims.judge(claim, evidence))
@@ -245,6 +319,56 @@ def test_robustness_without_baselines_is_refused_naming_the_key(config):
         Plan(robust_config(config, baselines=[]), "smoke", validate=False)
     with pytest.raises(ConfigError, match=r"robustness.baselines: 'q_tuned' is not a condition"):
         Plan(robust_config(config, baselines=["q_tuned"]), "smoke", validate=False)
+
+
+def test_an_untuned_baseline_is_refused_naming_it(config):
+    bad = copy.deepcopy(config)
+    spec = bad["experiments"]["acrobot_v1_robustness"]
+    spec["conditions"]["q_egreedy"] = ["agent=q_egreedy"]
+    spec["robustness"]["baselines"] = ["q_egreedy", "q_softmax_tuned"]
+    with pytest.raises(
+        ConfigError, match=r"acrobot_v1_robustness.*baselines: \['q_egreedy'\] are not tuned"
+    ):
+        Plan(bad, "smoke", validate=False)
+
+
+def test_a_robustness_variant_that_is_not_a_condition_is_refused_naming_it(config):
+    bad = copy.deepcopy(config)
+    bad["experiments"]["cartpole_robustness"]["robustness"]["variants"].append("ls_q_fancy")
+    with pytest.raises(ConfigError, match=r"robustness.variants: 'ls_q_fancy' is not a condition"):
+        Plan(bad, "smoke", validate=False)
+
+
+def test_a_declared_state_variant_with_one_bin_is_refused_before_any_job(config):
+    bad = copy.deepcopy(config)
+    names = ("acrobot_v1_tuning", "acrobot_v1_robustness")
+    bad["experiments"] = {name: bad["experiments"][name] for name in names}
+    trim_claims(bad)
+    bad["experiments"]["acrobot_v1_robustness"]["problems"]["bins5"] = ["task.theta1_bins=1"]
+    with pytest.raises(ConfigError, match=r"problem 'bins5'.*task.theta1_bins"):
+        Plan(bad, "smoke", validate=True)
+
+
+def test_shipped_standard_task_robustness_declares_its_variants(config):
+    paper = Plan(config, "paper", validate=False)
+    acrobot = paper.experiments["acrobot_v1_robustness"]
+    cartpole = paper.experiments["cartpole_robustness"]
+    assert set(acrobot.problems) == {"default", "bins5", "bins7"}
+    assert set(cartpole.problems) == {
+        "default", "angle_bins6", "angle_bins24", "no_velocity_sign"
+    }  # fmt: skip
+    for experiment, tuning in ((acrobot, "acrobot_v1_tuning"), (cartpole, "cartpole_tuning")):
+        spec = paper.robustness_spec(experiment.name)
+        assert spec["variants"] == paper.robustness_spec("swing_robustness")["variants"]
+        assert all(experiment.tuned[b][0] == tuning for b in spec["baselines"])
+        assert spec["analysis"] == experiment.name  # the task's summaries
+    # every claim 2 and 3 on a standard task reads its task's study
+    for claim in config["claims"].values():
+        if claim.get("task") in ("Acrobot-v1", "cartpole swing-up") and claim["judge"] in (
+            robustness.RULES
+        ):
+            study = claim["robustness"]
+            assert study.startswith(claim["experiments"][0] + "_robustness"), claim
 
 
 def test_a_variant_that_is_not_ls_q_is_refused_naming_it(config):

@@ -38,6 +38,8 @@ PRIORITY = {
     "task_tuning": 2,
     "swing": 1,
     "swing_robustness": 1,
+    "acrobot_v1_robustness": 1,
+    "cartpole_robustness": 1,
     "acrobot_v1": 1,
     "cartpole": 1,
 }

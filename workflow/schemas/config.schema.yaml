@@ -94,7 +94,7 @@ properties:
         description: {type: string}
         analysis:
           enum: [bandit, bandit_grid, swing, swing_sensitivity, swing_tuning, swing_robustness, acrobot,
-            acrobot_v1, cartpole, task_tuning]
+            acrobot_v1, cartpole, task_tuning, acrobot_v1_robustness, cartpole_robustness]
         seed: {type: integer, minimum: 0}
         target:
           description: the condition (or conditions) compared against every other one
@@ -111,6 +111,15 @@ properties:
           properties:
             variants: {type: array, items: {$ref: "#/$defs/name"}}
             baselines: {type: array, items: {$ref: "#/$defs/name"}}
+            power:
+              type: object
+              description: >-
+                what each specification's test is sized for (lsq.power): a standardised
+                paired effect and the power to detect it after Holm
+              additionalProperties: false
+              properties:
+                effect: {type: number, exclusiveMinimum: 0}
+                power: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         calibration_agent:
           $ref: "#/$defs/name"
           description: >-
