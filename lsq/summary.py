@@ -350,6 +350,12 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
             f"; {controls} more on negative controls, where no tuned baseline learns "
             f"({names}): not counted"
         )
+    if robust.get("flips"):
+        flips = robust["flips"]
+        text += (
+            f"; the verdict flips with the reading: it holds with {', '.join(flips['holds'])} "
+            f"and fails with {', '.join(flips['fails'])}"
+        )
     if robust.get("trials") and np.isfinite(robust.get("power", np.nan)):
         text += (
             f"; at {robust['trials']} paired trials each counted test has power "

@@ -154,7 +154,8 @@ def test_claim_2_holds_fails_and_sorts_the_rest_by_cause():
     assert line.startswith(
         "holds in 1 of 4 specifications, fails in 1, inconclusive in 1, the reading does "
         "not learn in 1; 2 more on negative controls, where no tuned baseline learns (c): "
-        "not counted; at 26 paired trials each counted test has power 0.81"
+        "not counted; the verdict flips with the reading: it holds with v1 and fails with v2; "
+        "at 26 paired trials each counted test has power 0.81"
     )
     assert summary.robustness_text(claims.Verdict("x", "", "", robustness=counts), short=True) == (
         "1 of 4 specifications hold, 1 fail, 1 inconclusive, 1 the reading does not learn; "
