@@ -13,10 +13,15 @@
    still, the first random, 100 episodes) epsilon-greedy Q-learning (lsq.td, the agent
    the experiments run) ends in a sustained giant swing (``giant_swing_at_end``,
    lsq.stats) in >= 60% of >= 20 trials, and not trivially: the median
-   ``first_giant_swing_episode`` is >= 5.  Run on the calibration's own TUNING_SEED,
-   disjoint from every experiment's seed (config/config.yaml: 2013xxxx), on trials
-   LEARNING_FIRST_TRIAL .. (the calibration search's fifth pass picked the default on
-   trials 0-49 of this seed, so the command checks it on trials none of the search ran).
+   ``first_giant_swing_episode`` is >= 5.  ``--trials`` reads an experiment's own trials
+   of that agent (the DAG: the main experiment's ``calibration_agent`` condition, its
+   per-trial summaries in ``results/stats/{experiment}/trials.csv``;
+   ``learned_from_trials``), refusing a seed the calibration search ran
+   (``SEARCH_SEEDS``).  Without it the command simulates them (``learnability``) on the
+   calibration's own TUNING_SEED, disjoint from every experiment's seed
+   (config/config.yaml: 2013xxxx), on trials LEARNING_FIRST_TRIAL .. (the calibration
+   search's fifth pass picked the default on trials 0-49 of this seed, so the command
+   checks it on trials none of the search ran).
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import time
 
 import mujoco
 import numpy as np
+import pandas as pd
 
 from lsq import seeding
 from lsq.metrics import EpisodeAccumulator
@@ -41,6 +47,11 @@ from lsq.swing.engine import LockstepEngine, SimulationDiverged, build_model
 # checked on trials it was not picked on.
 TUNING_SEED = 20121201
 LEARNING_FIRST_TRIAL = 50
+# Every seed the calibration search ran (lsq.studies.swing_search: SEARCH_SEED, its tuning
+# replica's SEARCH_TUNING_SEED, the fifth pass's criterion_5_seeds, TUNING_SEED among them;
+# tests/test_swing_calibration.py checks this against that module and docs/data's specs).
+# Criterion 5 read from an experiment's trials refuses trials of any of them.
+SEARCH_SEEDS = (20121211, 20121212, TUNING_SEED)
 LEARNED_AT_END = 0.6  # criterion 5: fraction of trials in a giant swing at the end
 MIN_FIRST_GIANT_SWING = 5  # criterion 5: median first giant-swing episode, at least
 MIN_LEARNING_TRIALS = 20  # criterion 5 is judged on at least this many trials
@@ -259,8 +270,6 @@ def learnability(
     """
     from dataclasses import replace
 
-    import pandas as pd
-
     from lsq import stats
     from lsq.td.config import QEpsilonGreedyConfig
     from lsq.td.learn import run_chunk
@@ -287,7 +296,7 @@ def learnability(
         "episodes": task.episodes,
         "seed": seed,
         "first_trial": first_trial,
-        "agent": {k: getattr(agent, k) for k in ("name", "alpha", "gamma", "epsilon")},
+        "agent": _agent_fields(agent),
         "giant_swing_at_end": float(at_end.mean()),
         "giant_swing_at_end_ci": wilson(int(at_end.sum()), trials),
         "giant_swing_at_end_per_trial": at_end.astype(float).tolist(),
@@ -305,6 +314,75 @@ def learnability(
     curve = table.groupby("episode")["giant_swing"].mean()
     result["giant_swing_by_episode"] = pd.Series(curve).round(4).tolist()
     return result
+
+
+def learned_from_trials(
+    trials: pd.DataFrame,
+    condition: str,
+    *,
+    episodes: int,
+    seed: int,
+    experiment: str,
+    agent=None,
+) -> dict:
+    """Criterion 5 from an experiment's own trials: ``trials`` holds its per-trial summaries
+    (lsq.stats's ``trials.csv``: ``giant_swing_at_end``, ``first_giant_swing_episode``),
+    of which the rows of ``condition`` are judged (``episodes`` per trial, on ``seed``).
+
+    Returns what ``learnability`` returns of the per-trial numbers, with ``experiment``
+    and ``condition`` naming where they come from; ValueError if ``seed`` is one the
+    calibration search ran (``SEARCH_SEEDS``), if ``condition`` has no trials, or if its
+    trials lack the giant-swing summaries or span several problems.
+    """
+    if seed in SEARCH_SEEDS:
+        raise ValueError(
+            f"seed={seed}: the calibration search ran it ({', '.join(map(str, SEARCH_SEEDS))}); "
+            "criterion 5 is judged on trials no search ran"
+        )
+    rows = trials[trials["condition"] == condition]
+    if rows.empty:
+        raise ValueError(
+            f"condition={condition!r} has no trials (conditions: "
+            f"{sorted(trials['condition'].unique())})"
+        )
+    if "problem" in rows and rows["problem"].nunique() > 1:
+        raise ValueError(
+            f"condition={condition!r} has trials of several problems "
+            f"{sorted(rows['problem'].unique())}; criterion 5 judges one task"
+        )
+    columns = ["giant_swing_at_end", "first_giant_swing_episode"]
+    missing = [c for c in columns if c not in rows or rows[c].isna().any()]
+    if missing:
+        raise ValueError(f"condition={condition!r}: its trials lack {missing}")
+    rows = rows.sort_values("trial")
+    at_end = rows["giant_swing_at_end"].to_numpy(dtype=float)
+    first = rows["first_giant_swing_episode"].to_numpy(dtype=float)
+    n = len(rows)
+    result = {
+        "experiment": experiment,
+        "condition": condition,
+        "trials": n,
+        "episodes": episodes,
+        "seed": seed,
+        "first_trial": int(rows["trial"].min()),
+        "agent": _agent_fields(agent),
+        "giant_swing_at_end": float(at_end.mean()),
+        "giant_swing_at_end_ci": wilson(int(at_end.sum()), n),
+        "giant_swing_at_end_per_trial": at_end.tolist(),
+        "median_first_giant_swing_episode": float(np.median(first)),
+        "first_giant_swing_episode_per_trial": first.tolist(),
+    }
+    result["passed"] = learned(
+        result["giant_swing_at_end"], result["median_first_giant_swing_episode"], n
+    )
+    return result
+
+
+def _agent_fields(agent) -> dict | None:
+    """Return the epsilon-greedy agent's fields the report names, or None."""
+    if agent is None:
+        return None
+    return {k: getattr(agent, k) for k in ("name", "alpha", "gamma", "epsilon")}
 
 
 def learned(
@@ -345,6 +423,14 @@ def main(argv=None) -> None:
         "trials the calibration search did not run)",
     )
     parser.add_argument(
+        "--trials",
+        help="criterion 5 from these per-trial summaries (lsq.stats's trials.csv) of an "
+        "experiment's trials, not simulated; with --experiment, --condition and --seed",
+    )
+    parser.add_argument("--experiment", help="with --trials: the experiment they are of")
+    parser.add_argument("--condition", help="with --trials: the condition judged")
+    parser.add_argument("--seed", type=int, help="with --trials: the experiment's seed")
+    parser.add_argument(
         "--overrides",
         help="a JSON list of a trial's Hydra overrides (as python -m lsq.trial takes them): "
         "calibrate its task instead of the defaults",
@@ -372,6 +458,7 @@ def main(argv=None) -> None:
         if not isinstance(task, GiantSwingTaskConfig):
             parser.error(f"--overrides: task {task.name!r} is not the giant swing")
         cfg = task
+    learnable = _learned_from_args(parser, args, cfg, agent)  # before anything runs
     small = args.quick
     print("config:", cfg)
     stability = check_stability(
@@ -387,8 +474,9 @@ def main(argv=None) -> None:
     print("2 random actions:", randomness)
     controller = controller_check(cfg)
     print("3 controller:", controller)
-    learnable = None
-    if not args.skip_learnable:
+    if learnable is not None:
+        print(f"5 learned, from {args.experiment}'s {args.condition} trials:", learnable)
+    elif not args.skip_learnable:
         learnable = learnability(
             cfg,
             agent=agent,
@@ -424,6 +512,28 @@ def main(argv=None) -> None:
             print(f"   episode {e + 1}: rotated {curve[e]:.2f}, mean reward {reward[e]:.1f}")
 
 
+def _learned_from_args(
+    parser: argparse.ArgumentParser, args, cfg: GiantSwingTaskConfig, agent
+) -> dict | None:
+    """Return criterion 5 from ``--trials`` (``learned_from_trials``, ``cfg.episodes`` per
+    trial), None without it; a missing companion option or a ValueError of
+    ``learned_from_trials`` stops the command, naming it."""
+    if args.trials is None:
+        return None
+    for key in ("experiment", "condition", "seed"):
+        if getattr(args, key) is None:
+            parser.error(f"--trials needs --{key}")
+    if args.skip_learnable:
+        parser.error("--trials and --skip-learnable exclude each other")
+    try:
+        return learned_from_trials(
+            pd.read_csv(args.trials), args.condition, episodes=cfg.episodes, seed=args.seed,
+            experiment=args.experiment, agent=agent,
+        )  # fmt: skip
+    except (OSError, ValueError) as error:
+        parser.error(f"--trials {args.trials}: {error}")
+
+
 def criteria(stability: dict, randomness: dict, controller: dict, learnable: dict | None) -> dict:
     """Return each criterion's verdict (1-3, 5; 4 is judged in the report from the run's
     trials); ``learnable`` None: criterion 5 not run (``passed`` None)."""
@@ -447,10 +557,12 @@ def criteria(stability: dict, randomness: dict, controller: dict, learnable: dic
         "trials", "episodes", "seed", "first_trial", "agent", "giant_swing_at_end",
         "giant_swing_at_end_ci", "median_first_giant_swing_episode",
     )  # fmt: skip
+    # read from an experiment's trials: which experiment and condition (lsq.report names them)
+    source = [k for k in ("experiment", "condition") if learnable and k in learnable]
     out["learnable"] = (
         {"passed": None}
         if learnable is None
-        else {**{k: learnable[k] for k in keys}, "passed": learnable["passed"]}
+        else {**{k: learnable[k] for k in (*keys, *source)}, "passed": learnable["passed"]}
     )
     return out
 
