@@ -101,9 +101,9 @@ experiments:
     # metric over both targets' tests): the default (claims 2, 3) and the tuned one
     target: [ls_q, ls_q_tuned]
     # criterion 5 of the domain's calibration ("epsilon-greedy Q-learning with parameters
-    # tuned on tuning seeds", docs/giant_swing.md) runs this condition's agent on the
-    # calibration's seed,
-    # trials 50-99 (none of which the calibration search ran; docs/giant_swing.md)
+    # tuned on tuning seeds", docs/giant_swing.md) is judged on this condition's own
+    # trials here (tuned on swing_tuning's seed, run on this one, which no calibration
+    # search ran; docs/giant_swing.md)
     calibration_agent: q_egreedy_tuned
     # two greedy evaluation episodes, halfway and at the end (claim 3's second measure)
     trial: [task=giant_swing, task.greedy_evaluations=2]

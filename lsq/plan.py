@@ -714,6 +714,16 @@ class Plan:
         tuned = spec.tuned.get(spec.spec.get("calibration_agent"))
         return tuned[0] if tuned else None
 
+    def calibration_trials(self, experiment: str) -> dict | None:
+        """Return where criterion 5 of the experiment's calibration reads its trials: its own
+        trials of its ``calibration_agent`` condition (``experiment``, ``condition``, the
+        experiment's ``seed``), tuned on its tuning's seed; None if it names none."""
+        spec = self.experiments[experiment]
+        name = spec.spec.get("calibration_agent")
+        if name is None:
+            return None
+        return {"experiment": experiment, "condition": name, "seed": spec.spec["seed"]}
+
     def tuning_experiments(self) -> list[str]:
         """Return the experiments that tune (have ``tuning`` groups)."""
         return [name for name, e in self.experiments.items() if e.tuning_groups]

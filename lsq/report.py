@@ -597,6 +597,7 @@ def build(args: argparse.Namespace) -> str:
                 if analysis == "swing"
                 else None,
                 "calibration_agent": experiment.spec.get("calibration_agent"),
+                "calibration_tuning": plan.calibration_tuning(name),
                 "final": compact_final(stats["final"]),
                 "final_rows": len(stats["final"]),
                 "levelling": claims.levelling(stats["final"])

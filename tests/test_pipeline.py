@@ -57,15 +57,29 @@ def test_added_condition_is_in_the_figures_and_report(smoke_run):
     assert "data:image/png;base64," in html  # self-contained
 
 
-def test_report_names_criterion_5s_trials_from_the_calibration(smoke_run):
+def test_criterion_5_is_judged_on_the_main_experiments_own_trials(smoke_run):
+    """The calibration reads criterion 5 from the main experiment's trials of its
+    calibration_agent (no re-simulation) and the report says whose they are."""
     import json
 
     numbers = json.loads((smoke_run / "results/calibration/swing.json").read_text())
     learned = numbers["criteria"]["learnable"]
-    first, last = learned["first_trial"], learned["first_trial"] + learned["trials"] - 1
-    assert first == 50  # trials no calibration search ran
+    config = yaml.safe_load((smoke_run / "config" / "config.yaml").read_text())
+    swing = config["experiments"]["swing"]
+    assert (learned["experiment"], learned["condition"], learned["seed"]) == (
+        "swing", swing["calibration_agent"], swing["seed"],
+    )  # fmt: skip
+    trials = pd.read_csv(smoke_run / "results/stats/swing/trials.csv")
+    rows = trials[trials["condition"] == learned["condition"]]
+    assert learned["trials"] == len(rows) == swing["scales"]["smoke"]["trials"]
+    assert learned["giant_swing_at_end"] == rows["giant_swing_at_end"].mean()
+    assert learned["median_first_giant_swing_episode"] == rows["first_giant_swing_episode"].median()
+    assert learned["passed"] is False  # judged, and fails: fewer than 20 trials
     html = (smoke_run / "paper/build/report.html").read_text()
-    assert f"(trials {first}-{last}, none of which the calibration search ran)" in html
+    seed = swing["seed"]
+    condition = learned["condition"]
+    assert f"<code>swing</code>'s condition <code>{condition}</code> on its seed {seed}," in html
+    assert "passed = False" in html
 
 
 def test_a_stacked_scale_runs_the_untuned_and_the_tuned_conditions_in_one_job_each(smoke_run):

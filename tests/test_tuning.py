@@ -176,6 +176,20 @@ def test_criterion_5_runs_the_tuned_epsilon_greedy_selection(config):
     assert Plan(untuned, "smoke", validate=False).calibration_agent("swing") is None
 
 
+def test_criterion_5_reads_the_experiments_own_trials_of_its_calibration_agent(config):
+    """The calibration judges criterion 5 on the experiment's trials of its
+    calibration_agent, on the experiment's seed; none without a calibration_agent."""
+    plan = Plan(config, "smoke", validate=False)
+    assert plan.calibration_trials("swing") == {
+        "experiment": "swing",
+        "condition": "q_egreedy_tuned",
+        "seed": config["experiments"]["swing"]["seed"],
+    }
+    without = copy.deepcopy(config)
+    del without["experiments"]["swing"]["calibration_agent"]
+    assert Plan(without, "smoke", validate=False).calibration_trials("swing") is None
+
+
 def test_a_calibration_agent_that_is_not_a_condition_is_refused(config):
     bad = copy.deepcopy(config)
     bad["experiments"]["swing"]["calibration_agent"] = "q_egredy_tuned"

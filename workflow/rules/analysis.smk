@@ -50,13 +50,16 @@ rule robustness:
 rule calibration:
     input:
         unpack(calibration_input),
+        # criterion 5's trials: the experiment's own (its calibration_agent condition)
+        trials=calibration_trials_file,
     output:
         "results/calibration/{experiment}.json",
     log:
         "results/logs/calibration/{experiment}.log",
     benchmark:
         "results/benchmarks/calibration/{experiment}.tsv"
-    # minutes of criterion 5, and the report waits for it: not the DAG's last job
+    # criteria 1-3 (a minute at paper scale) after the experiment's statistics, and the
+    # report waits for it: not the DAG's last job
     priority: chain_priority
     conda:
         "../envs/lsq.yaml"
@@ -65,16 +68,16 @@ rule calibration:
         # the task of the experiment's first (problem, untuned condition): no trial needs
         # to finish
         overrides=lambda w: json.dumps(PLAN.problem_overrides(PLAN.task_chunk(w.experiment))[0]),
-        # smoke: small versions of every check; quick: criterion 1 on 20 seeds, not 100,
-        # and no criterion 5 (20 trials x 100 episodes of Q-learning: paper scale only)
-        size={"smoke": "--quick", "quick": "--stability-seeds 20 --skip-learnable"}.get(
-            PLAN.scale, ""
-        ),
+        # smoke: small versions of criteria 1-3; quick: criterion 1 on 20 seeds, not 100
+        size={"smoke": "--quick", "quick": "--stability-seeds 20"}.get(PLAN.scale, ""),
         # criterion 5's agent: the experiment's calibration_agent (the tuned epsilon-greedy)
         agent=calibration_agent,
+        # ... and its trials: the experiment's own, read from its per-trial summaries
+        learned=calibration_trials,
     shell:
         "{params.python} -m lsq.studies.swing_calibration {params.size} --skip-q --threads 1 "
-        "--overrides {params.overrides:q} {params.agent:q} --json {output:q} > {log:q} 2>&1"
+        "--overrides {params.overrides:q} {params.agent:q} {params.learned:q} "
+        "--json {output:q} > {log:q} 2>&1"
 
 
 rule trajectories:

@@ -86,9 +86,28 @@ def calibration_input(wildcards):
     return {} if path is None else {"tuning": path}
 
 
+def calibration_trials_file(wildcards):
+    """The per-trial summaries criterion 5 is judged on (the experiment's own, if it names
+    a calibration_agent), else none."""
+    if PLAN.calibration_trials(wildcards.experiment) is None:
+        return []
+    return f"results/stats/{wildcards.experiment}/trials.csv"
+
+
 def calibration_agent(wildcards):
     """``--agent JSON`` for criterion 5 (the experiment's calibration_agent), or nothing."""
     path = _calibration_selection_file(wildcards)
     selection = None if path is None else read_selection(path)
     fields = PLAN.calibration_agent(wildcards.experiment, selection)
     return [] if fields is None else ["--agent", json.dumps(fields)]
+
+
+def calibration_trials(wildcards):
+    """``--trials CSV --experiment E --condition C --seed N``: criterion 5 from the
+    experiment's own trials of its calibration_agent; without one, ``--skip-learnable``
+    (the DAG does not simulate criterion 5's trials)."""
+    source = PLAN.calibration_trials(wildcards.experiment)
+    if source is None:
+        return ["--skip-learnable"]
+    trials = ["--trials", calibration_trials_file(wildcards)]
+    return [*trials, *(f"--{key}={value}" for key, value in source.items())]

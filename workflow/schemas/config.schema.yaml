@@ -114,8 +114,8 @@ properties:
         calibration_agent:
           $ref: "#/$defs/name"
           description: >-
-            the condition (tuned or not) whose epsilon-greedy agent the domain calibration's
-            criterion 5 runs (default: lsq.studies.swing_calibration.CRITERION_5_AGENT)
+            the condition (tuned or not) of epsilon-greedy Q-learning whose own trials the
+            domain calibration's criterion 5 judges (without it criterion 5 is not judged)
         learnable:
           type: object
           description: >-
