@@ -14,6 +14,7 @@ report, or printed on A4, their text is at least 80% of the body text's size.
 from __future__ import annotations
 
 import argparse
+import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -626,6 +627,8 @@ def sensitivity_heatmaps(final: pd.DataFrame, settings: pd.DataFrame, metric: st
                 capsize=3,
                 color=colour(condition),
             )
+            if pd.api.types.is_numeric_dtype(block[keys[0]]):
+                ax.set_xticks(block[keys[0]].unique())  # the swept values, not a scale
             ax.set_xlabel(keys[0])
             ax.set_ylabel(f"{metric} (mean, 95% CI)")
         ax.set_title(condition, color=colour(condition))
@@ -643,7 +646,30 @@ def swept_settings(conditions: dict) -> pd.DataFrame:
         rows[problem] = {k: str(v) if isinstance(v, list) else v for k, v in flat.items()}
     frame = pd.DataFrame.from_dict(rows, orient="index")
     varying = [c for c in frame.columns if frame[c].astype(str).nunique() > 1]
-    return frame[varying]
+    return merged_settings(frame[varying])
+
+
+def merged_settings(frame: pd.DataFrame) -> pd.DataFrame:
+    """Return ``frame`` with columns that hold the same value in every problem (keys swept
+    together, e.g. Acrobot-v1's four bin counts) as one, named by ``joint_name``."""
+    kept: dict[str, list[str]] = {}
+    for column in frame.columns:
+        values = frame[column].astype(str)
+        twin = next((k for k in kept if frame[k].astype(str).equals(values)), column)
+        kept.setdefault(twin, []).append(column)
+    out = frame[list(kept)]
+    return out.rename(columns={k: joint_name(names) for k, names in kept.items()})
+
+
+def joint_name(names: list[str]) -> str:
+    """Return one label for keys set together: ``task.{theta1,theta2}_bins`` of
+    ``task.theta1_bins`` and ``task.theta2_bins`` (a key alone keeps its name)."""
+    if len(names) == 1:
+        return names[0]
+    prefix = os.path.commonprefix(names)
+    suffix = os.path.commonprefix([n[len(prefix) :][::-1] for n in names])[::-1]
+    middles = [n[len(prefix) : len(n) - len(suffix)] for n in names]
+    return f"{prefix}{{{','.join(middles)}}}{suffix}"
 
 
 def swing_sensitivity_figures(
@@ -943,6 +969,7 @@ def expected_figures(analysis: str, conditions: list[str]) -> list[str]:
         "bandit_grid": ("grid_heatmap",),
         "swing": ("learning_curve", "first_swing", "stagnant_loops", "filmstrip", "phase_portrait"),
         "swing_sensitivity": ("sensitivity_final_reward", "sensitivity_learning_reward"),
+        "task_sensitivity": ("sensitivity_final_reward", "sensitivity_learning_reward"),
         "swing_robustness": ("specification_curve_learning_reward",),
         "acrobot": ("learning_curve", "first_success", "stagnant_loops"),
         "acrobot_v1": ("learning_curve", "first_success", "stagnant_loops"),
@@ -965,6 +992,7 @@ FIGURES: dict[str, Callable[[pd.DataFrame, dict[str, pd.DataFrame], Path, dict],
     "acrobot_v1": acrobot_v1_figures,
     "cartpole": acrobot_figures,
     "task_tuning": swing_tuning_figures,
+    "task_sensitivity": swing_sensitivity_figures,
 }
 NEEDS_TRAJECTORIES = {"swing"}
 

@@ -59,7 +59,10 @@ DECIDING = {
         ("cartpole", "stagnant_loops"),
         ("cartpole", "first_success"),
     ),
-    "swing_needs_no_tuning": (("swing_sensitivity", "sensitivity_final_reward"),),
+    "swing_needs_no_tuning": (
+        ("swing_sensitivity", "sensitivity_final_reward"),
+        ("task_sensitivity", "sensitivity_final_reward"),
+    ),
 }
 
 

@@ -311,6 +311,9 @@ ANALYSES = {
     "swing_tuning": Analysis("episode", ("reward",), SWING_SUMMARIES, False, "experiment"),
     # the same on any lockstep task: the summaries every domain's table has
     "task_tuning": Analysis("episode", ("reward",), _LEARNING_SUMMARIES, False, "experiment"),
+    # swing_sensitivity on any lockstep task (claim 4 on the standard tasks): the same
+    # summaries; the random level (random_reward) is claim 4's relative range's zero
+    "task_sensitivity": Analysis("episode", ("reward",), _LEARNING_SUMMARIES, False, "experiment"),
     # robustness (lsq.robustness): LS-Q variants x domain variants against the tuned
     # baselines, paired by trial there (same seed, same random first episode)
     "swing_robustness": Analysis("episode", ("reward",), SWING_SUMMARIES, True, "experiment"),

@@ -383,6 +383,28 @@ def test_every_figure_an_analysis_must_have_has_its_own_caption():
             assert "``an_experiment``" in text
 
 
+def test_keys_swept_together_are_one_setting_in_the_sensitivity_figure():
+    # Acrobot-v1's bins sweep sets its four bin counts together: one axis, not a diagonal
+    conditions = {
+        f"bins{n}": {"q": {"task": {"theta1_bins": n, "theta2_bins": n, "dtheta1_bins": n,
+                                    "dtheta2_bins": n, "torques": [-1.0, 1.0]},
+                           "agent": {"name": "q", "alpha": 0.1}}}
+        for n in (5, 6, 7)
+    }  # fmt: skip
+    settings = figures.swept_settings(conditions)
+    assert list(settings.columns) == ["task.{theta1,theta2,dtheta1,dtheta2}_bins"]
+    assert settings.iloc[:, 0].tolist() == [5, 6, 7]
+    final = pd.DataFrame(
+        {"problem": list(conditions), "condition": "q", "metric": "final_reward",
+         "mean": [-200.0, -150.0, -180.0], "ci_low": -250.0, "ci_high": -100.0}
+    )  # fmt: skip
+    fig = figures.sensitivity_heatmaps(final, settings, "final_reward")
+    (ax,) = fig.axes
+    assert ax.get_xlabel() == "task.{theta1,theta2,dtheta1,dtheta2}_bins"
+    assert ax.get_xticks().tolist() == [5, 6, 7]
+    figures.plt.close(fig)
+
+
 # --- embedding and missing figures ----------------------------------------------------
 
 

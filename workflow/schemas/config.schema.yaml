@@ -94,7 +94,7 @@ properties:
         description: {type: string}
         analysis:
           enum: [bandit, bandit_grid, swing, swing_sensitivity, swing_tuning, swing_robustness, acrobot,
-            acrobot_v1, cartpole, task_tuning]
+            acrobot_v1, cartpole, task_tuning, task_sensitivity]
         seed: {type: integer, minimum: 0}
         target:
           description: the condition (or conditions) compared against every other one
