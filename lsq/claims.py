@@ -381,20 +381,66 @@ def _context(finals: pd.DataFrame, conditions: list[str], metrics: tuple[str, ..
     return "; ".join(parts)
 
 
+def relative_range(means: pd.Series, random_level: float) -> float:
+    """Return a condition's relative range over a sweep's settings: (max - min) / (max -
+    random level) of its setting means, the spread as a fraction of its best setting's gain
+    over the random-action level; NaN where the best setting does not beat that level (or
+    it is unmeasured).
+
+    Why this zero: the old (max - min) / max was defined only for positive rewards
+    (Acrobot-v1's are -1 per step) and changed when a constant was added to the reward.
+    Measured from the random level, the range is the same under any shift and any positive
+    scale of the reward, and 0.5 means half of what the best setting learned is lost at
+    the worst.  With a random level of zero it is (max - min) / max.
+    """
+    means = means.dropna()
+    if means.empty or not np.isfinite(random_level):
+        return float("nan")
+    best, worst = float(means.max()), float(means.min())
+    if best <= random_level:
+        return float("nan")
+    return (best - worst) / (best - random_level)
+
+
+def random_level(final: pd.DataFrame, condition: str) -> float:
+    """Return a condition's random-action level over a sweep: the mean over its settings of
+    its ``random_reward`` means (lsq.stats); NaN without them."""
+    rows = final[(final["metric"] == "random_reward") & (final["condition"] == condition)]
+    return float(rows["mean"].mean()) if len(rows) else float("nan")
+
+
+def _range_text(name: str, value: float, best: float, level: float) -> str:
+    if np.isfinite(value):
+        return f"{name} {value:.2f}"
+    if not np.isfinite(level):
+        return f"{name} undefined (no random-action level measured)"
+    return (
+        f"{name} undefined (its best setting's final reward {best:.4g} does not beat its "
+        f"random level {level:.4g})"
+    )
+
+
 def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Judge 'target performs well without parameter tuning' on the sensitivity sweeps.
 
-    Rule: over every swept setting (alpha x gamma, bar-angle bins), (a) the target's
+    Rule: over every swept setting (alpha x gamma, state bins), (a) the target's
     final_reward is never Holm-significantly below the baseline's at the same setting,
-    (b) the target's relative range across settings, (max - min) / max of the setting
-    means, is at most the baseline's, and, where the claim names ``tuning_gain``, (c) the
-    target gains no more from equal tuning than the baseline (tuned minus default
-    learning_reward in the main experiment; the 95% CI of the target's gain minus the
-    baseline's does not lie above zero). replicates: (a) and (b) in every sweep, and (c);
-    partly replicates: at least one of them; does not replicate: none.
+    (b) the target's relative range across settings is at most the baseline's, both
+    defined (the relative range: (max - min) / (max - random level) of the setting means
+    of final_reward, the random level the condition's mean random_reward over the sweep;
+    undefined where the best setting does not beat the random level), and, where the claim
+    names ``tuning_gain``, (c) the target gains no more from equal tuning than the baseline
+    (tuned minus default learning_reward in the main experiment; the 95% CI of the
+    target's gain minus the baseline's does not lie above zero). The gate: (b) and (c)
+    give credit only where the target is not worse at most settings, that is, where in
+    every sweep it is significantly worse than the baseline at fewer than half of the
+    settings (being insensitive, or gaining little from tuning, is no merit in an agent
+    that is worse almost everywhere). replicates: (a) and (b) in every sweep, and (c);
+    partly replicates: (a) in every sweep, or (b) in every sweep or (c) with the gate open
+    (worse at fewer than half of every sweep's settings); does not replicate: otherwise.
     """
     target, baseline = claim["target"], claim["baseline"]
-    rows, a_all, b_all = [], True, True
+    rows, texts = [], []
     for name in claim["experiments"]:
         if name not in evidence or evidence[name].tests.empty:
             continue
@@ -408,14 +454,12 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
         means = final[final["metric"] == "final_reward"].pivot_table(
             index="problem", columns="condition", values="mean"
         )
+        level = {c: random_level(final, c) for c in (target, baseline)}
         spread = {
-            c: float((means[c].max() - means[c].min()) / means[c].max())
-            if means[c].max() > 0
-            else float("nan")
+            c: relative_range(means[c], level[c]) if c in means else float("nan")
             for c in (target, baseline)
         }
-        a, b = worse == 0, spread[target] <= spread[baseline]
-        a_all, b_all = a_all and a, b_all and b
+        defined = all(np.isfinite(v) for v in spread.values())
         rows.append(
             {
                 "experiment": name,
@@ -424,26 +468,56 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
                 "target_better_at": int((pair["outcome"] == "target better").sum()),
                 f"relative_range_{target}": spread[target],
                 f"relative_range_{baseline}": spread[baseline],
+                f"random_level_{target}": level[target],
+                f"random_level_{baseline}": level[baseline],
+                "a": worse == 0,
+                "b": defined and spread[target] <= spread[baseline],
+                "gate": worse < len(pair) / 2,
             }
+        )
+        ranges = "; ".join(
+            _range_text(c, spread[c], means[c].max() if c in means else np.nan, level[c])
+            for c in (target, baseline)
+        )
+        texts.append(
+            f"{name}: {target} significantly worse than {baseline} at {worse} of "
+            f"{len(pair)} settings, better at {rows[-1]['target_better_at']}; relative range "
+            f"of final reward (from the random level) {ranges}"
+            + ("" if defined else ", so (b) gives no credit")
+            + "."
         )
     if not rows:
         return Verdict(NOT_RUN, "No sensitivity sweep was found.", "—")
-    parts = [a_all, b_all]
+    details = pd.DataFrame(rows)
+    a_all, b_all, gate = (bool(details[k].all()) for k in ("a", "b", "gate"))
     gains = tuning_gains(claim, evidence)
     c = tuning_gain_condition(gains, target, baseline)
-    if c is not None:
-        parts.append(c["holds"])
-    verdict = REPLICATES if all(parts) else PARTLY if any(parts) else FAILS
-    details = pd.DataFrame(rows)
-    summary = " ".join(
-        f"{r['experiment']}: {target} significantly worse than {baseline} at "
-        f"{r['target_worse_at']} of {r['settings']} settings, better at "
-        f"{r['target_better_at']}; relative range of final reward "
-        f"{r[f'relative_range_{target}']:.2f} vs {r[f'relative_range_{baseline}']:.2f}."
-        for r in rows
-    )
+    c_holds = c is not None and c["holds"]
+    if a_all and b_all and (c is None or c_holds):
+        verdict = REPLICATES
+    elif a_all or (gate and (b_all or c_holds)):
+        verdict = PARTLY
+    else:
+        verdict = FAILS
+    summary = " ".join(texts)
     if c is not None:
         summary += " " + c["text"]
+    removed = [k for k, held in (("(b)", b_all), ("(c)", c_holds)) if held]
+    if not gate and not a_all and removed:
+        closed = details[~details["gate"]]
+        summary += (
+            f" The gate removes the credit of {' and '.join(removed)}: {target} is "
+            "significantly worse than "
+            f"{baseline} at "
+            + ", ".join(
+                f"{r.target_worse_at} of {r.settings} settings of {r.experiment}"
+                for r in closed.itertuples()
+            )
+            + " (at least half), and being insensitive or gaining little from tuning is no "
+            "merit in an agent that is worse at most settings."
+        )
+    details = details.drop(columns=["a", "b", "gate"])
+    if c is not None:
         shown = gains.drop(columns=["tuned_values", "default_values"])
         details = pd.concat([details, shown], ignore_index=True)
     return Verdict(verdict, summary, _rule(swing_needs_no_tuning), details)

@@ -199,7 +199,10 @@ def test_stagnant_loop_verdict_shows_how_well_each_policy_does():
     assert "For context (not part of the rule), means: greedy_reward ls_q 116, q 203." in summary
 
 
-def sweep_evidence(target_means, baseline_means, outcomes):
+def sweep_evidence(target_means, baseline_means, outcomes, random_level=0.0):
+    """One sweep of final-reward means per setting, the target's outcomes against the
+    baseline, and both conditions' random-action level (``random_reward``) at every
+    setting; a random level of zero makes the relative range (max - min) / max."""
     settings = [f"s{i}" for i in range(len(outcomes))]
     tests = pd.DataFrame(
         {
@@ -212,28 +215,128 @@ def sweep_evidence(target_means, baseline_means, outcomes):
     )
     final = pd.DataFrame(
         [
-            {"problem": p, "condition": "ls_q", "metric": "final_reward", "mean": m}
-            for p, m in zip(settings, target_means, strict=True)
-        ]
-        + [
-            {"problem": p, "condition": "q", "metric": "final_reward", "mean": m}
-            for p, m in zip(settings, baseline_means, strict=True)
+            {"problem": p, "condition": c, "metric": metric, "mean": m}
+            for c, values in (("ls_q", target_means), ("q", baseline_means))
+            for p, v in zip(settings, values, strict=True)
+            for metric, m in (("final_reward", v), ("random_reward", random_level))
         ]
     )
     return {"s": claims.Evidence("s", "swing_sensitivity", tests, final, pd.DataFrame())}
 
 
+WORSE = "target worse"
+BETTER = "target better"
+
+
 @pytest.mark.parametrize(
     ("target", "baseline", "outcomes", "verdict"),
     [
-        ([100, 95, 98], [100, 50, 70], [NONE, "target better", "target better"], claims.REPLICATES),
-        ([100, 50, 98], [100, 95, 98], [NONE, "target worse", NONE], claims.FAILS),
+        ([100, 95, 98], [100, 50, 70], [NONE, BETTER, BETTER], claims.REPLICATES),
+        ([100, 50, 98], [100, 95, 98], [NONE, WORSE, NONE], claims.FAILS),
         ([100, 50, 98], [100, 95, 98], [NONE, NONE, NONE], claims.PARTLY),
+        # worse at one of three settings (under half) with a narrower range: (b) counts
+        ([90, 88, 89], [100, 50, 70], [WORSE, NONE, NONE], claims.PARTLY),
     ],
 )
 def test_no_tuning_judge(target, baseline, outcomes, verdict):
     claim = {**SWING_CLAIM, "judge": "swing_needs_no_tuning"}
     assert claims.judge(claim, sweep_evidence(target, baseline, outcomes)).verdict == verdict
+
+
+@pytest.mark.parametrize(
+    ("means", "level", "expected"),
+    [
+        ([100.0, 50.0, 75.0], 0.0, 0.5),  # zero random level: (max - min) / max
+        ([100.0, 50.0, 75.0], 20.0, 50 / 80),
+        # Acrobot-v1's -1 per step: every mean negative, the random level -500
+        ([-100.0, -300.0, -200.0], -500.0, 200 / 400),
+        ([-100.0, -100.0], -500.0, 0.0),
+        # the best setting does not beat random: undefined
+        ([-520.0, -600.0], -500.0, float("nan")),
+        ([-500.0, -600.0], -500.0, float("nan")),
+        ([10.0, 5.0], float("nan"), float("nan")),
+    ],
+)
+def test_relative_range_is_measured_from_the_random_level(means, level, expected):
+    value = claims.relative_range(pd.Series(means), level)
+    assert value == pytest.approx(expected, nan_ok=True)
+
+
+def test_relative_range_ignores_a_shift_and_a_scale_of_the_reward():
+    means = pd.Series([3.0, -1.0, 2.0])
+    base = claims.relative_range(means, -4.0)
+    assert claims.relative_range(means * 7 - 1000, -4.0 * 7 - 1000) == pytest.approx(base)
+
+
+def test_negative_rewards_get_a_range_and_can_replicate():
+    # Acrobot-v1-like: ls_q loses 50 of its 400 over random, q 200 of its 400
+    evidence = sweep_evidence([-100, -150, -120], [-100, -300, -200], [NONE] * 3, -500.0)
+    verdict = claims.judge({**SWING_CLAIM, "judge": "swing_needs_no_tuning"}, evidence)
+    assert verdict.verdict == claims.REPLICATES
+    assert "relative range of final reward (from the random level) ls_q 0.12; q 0.50" in (
+        verdict.summary
+    )
+
+
+def test_a_range_whose_best_setting_does_not_beat_random_gives_no_credit():
+    # q is worse than random everywhere: its range is undefined, so (b) cannot hold even
+    # though ls_q's own range is narrow; ls_q is worse at two of three settings
+    evidence = sweep_evidence([-400, -420, -410], [-550, -600, -560], [WORSE, WORSE, NONE], -500)
+    verdict = claims.judge({**SWING_CLAIM, "judge": "swing_needs_no_tuning"}, evidence)
+    assert verdict.verdict == claims.FAILS
+    expected = "q undefined (its best setting's final reward -550 does not beat its random level"
+    assert f"{expected} -500)" in verdict.summary
+    assert "so (b) gives no credit" in verdict.summary
+
+
+def gated_evidence(worse: int, settings: int) -> dict[str, claims.Evidence]:
+    """A sweep where ls_q is narrower than q (so (b) holds) and significantly worse at
+    ``worse`` of ``settings`` settings."""
+    target = [90.0 - i for i in range(settings)]
+    baseline = [100.0 - 10 * i for i in range(settings)]
+    outcomes = [WORSE] * worse + [NONE] * (settings - worse)
+    return sweep_evidence(target, baseline, outcomes)
+
+
+@pytest.mark.parametrize(
+    ("worse", "settings", "verdict"),
+    [
+        (0, 4, claims.REPLICATES),  # (a) and (b)
+        (1, 4, claims.PARTLY),  # worse at a quarter: (b) counts
+        (2, 4, claims.FAILS),  # worse at exactly half: the gate is closed
+        (4, 9, claims.PARTLY),  # 4 of 9: fewer than half
+        (5, 9, claims.FAILS),
+        (1, 2, claims.FAILS),  # the smoke sweeps' two settings: one is half
+    ],
+)
+def test_the_gate_opens_below_half_of_the_settings(worse, settings, verdict):
+    claim = {**SWING_CLAIM, "judge": "swing_needs_no_tuning"}
+    assert claims.judge(claim, gated_evidence(worse, settings)).verdict == verdict
+
+
+def test_the_gate_says_when_it_removes_credit_and_why():
+    claim = {**SWING_CLAIM, "judge": "swing_needs_no_tuning"}
+    closed = claims.judge(claim, gated_evidence(5, 9)).summary
+    assert "The gate removes the credit of (b): ls_q is significantly worse than q at 5 of 9 " in (
+        closed
+    )
+    assert "settings of s (at least half)" in closed
+    assert "gate" not in claims.judge(claim, gated_evidence(4, 9)).summary
+
+
+def test_the_gate_holds_in_every_sweep():
+    # the first sweep is fine; the second has ls_q worse at 2 of 3: the gate is closed
+    claim = {**SWING_CLAIM, "experiments": ["s", "t"], "judge": "swing_needs_no_tuning"}
+    evidence = {
+        **gated_evidence(1, 3),
+        "t": claims.Evidence("t", "swing_sensitivity", *[
+            gated_evidence(2, 3)["s"].tests, gated_evidence(2, 3)["s"].final, pd.DataFrame()
+        ]),
+    }  # fmt: skip
+    verdict = claims.judge(claim, evidence)
+    assert verdict.verdict == claims.FAILS
+    assert "at 2 of 3 settings of t (at least half)" in verdict.summary
+    assert "settings of s" not in verdict.summary.split("The gate")[1]
 
 
 def test_unknown_judge_is_an_error():

@@ -310,16 +310,21 @@ def test_several_targets_each_compared_once_and_the_first_unchanged():
 # --- claim 4: the gain from tuning -----------------------------------------------------
 
 
-def tuning_evidence(ls_gain: float, q_gain: float) -> dict[str, claims.Evidence]:
-    """Sweeps where claim 4's (a) and (b) hold, and the main experiment's trials where
-    LS-Q's tuned condition gains ``ls_gain`` and Q-learning's ``q_gain`` (learning reward)."""
+def tuning_evidence(
+    ls_gain: float, q_gain: float, outcomes: tuple[str, ...] = (NONE, NONE)
+) -> dict[str, claims.Evidence]:
+    """Sweeps where claim 4's (b) holds (LS-Q's relative range 0.01, Q-learning's 0.5, from
+    a random level of zero) and (a) too with the default ``outcomes`` (LS-Q against
+    Q-learning at the two settings), and the main experiment's trials where LS-Q's tuned
+    condition gains ``ls_gain`` and Q-learning's ``q_gain`` (learning reward)."""
     sweep_tests = pd.DataFrame(
         {"problem": ["s0", "s1"], "metric": "final_reward", "target": "ls_q", "other": "q",
-         "outcome": NONE}
+         "outcome": list(outcomes)}
     )  # fmt: skip
     sweep_final = pd.DataFrame(
-        {"problem": ["s0", "s1", "s0", "s1"], "condition": ["ls_q", "ls_q", "q", "q"],
-         "metric": "final_reward", "mean": [100.0, 99.0, 100.0, 50.0]}
+        {"problem": ["s0", "s1"] * 4, "condition": ["ls_q", "ls_q", "q", "q"] * 2,
+         "metric": ["final_reward"] * 4 + ["random_reward"] * 4,
+         "mean": [100.0, 99.0, 100.0, 50.0, 0.0, 0.0, 0.0, 0.0]}
     )  # fmt: skip
     noise = np.linspace(-1.0, 1.0, 10)
     main = pd.DataFrame(
@@ -372,6 +377,25 @@ def test_claim_4_fails_its_tuning_condition_when_ls_q_gains_more():
     # without tuning_gain the rule is (a) and (b) alone, as before
     plain = {k: v for k, v in NO_TUNING.items() if k != "tuning_gain"}
     assert claims.judge(plain, tuning_evidence(30.0, 5.0)).verdict == claims.REPLICATES
+
+
+def test_claim_4_gives_no_credit_to_an_agent_worse_at_most_settings():
+    # LS-Q significantly worse at both settings, with the narrower range and the smaller
+    # gain from tuning: (b) and (c) hold but the gate is closed -> does not replicate (the
+    # rule before the gate said partly)
+    worse = claims.judge(NO_TUNING, tuning_evidence(5.0, 20.0, ("target worse",) * 2))
+    assert worse.verdict == claims.FAILS
+    assert "The gate removes the credit of (b) and (c): ls_q is significantly worse than q " in (
+        worse.summary
+    )
+    assert "at 2 of 2 settings of sweep (at least half)" in worse.summary
+    # worse at one setting of two is half: still closed
+    half = claims.judge(NO_TUNING, tuning_evidence(5.0, 20.0, ("target worse", NONE)))
+    assert half.verdict == claims.FAILS
+    # never worse: (b) and (c) count, and (a) with them -> replicates
+    assert claims.judge(NO_TUNING, tuning_evidence(5.0, 20.0)).verdict == claims.REPLICATES
+    # never worse but gaining more from tuning: (a), (b) give partly
+    assert claims.judge(NO_TUNING, tuning_evidence(30.0, 5.0)).verdict == claims.PARTLY
 
 
 def test_claim_4_says_plainly_it_has_no_specifications():
