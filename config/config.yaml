@@ -356,6 +356,76 @@ experiments:
       quick: {trials: 4, chunk: 4, trial: [task.episodes=10], stack: true}
       paper: {trials: 50, chunk: 50, trial: [task.episodes=300]}
 
+  acrobot_v1_sensitivity:
+    description: >-
+      Claim 4 on Acrobot-v1: sensitivity to the learning rate alpha and the discount gamma,
+      Q-learning against LS-Q, on swing_sensitivity's grid, with fewer trials and episodes
+      than the main experiment (the task's tuning length).
+    analysis: task_sensitivity
+    seed: 20130402
+    target: ls_q
+    # the whole grid in one engine per condition, not swing_sensitivity's three points
+    # per job: on these light tasks a step is mostly per-step overhead, and 90 trials
+    # stepped together cost 0.56 x (Acrobot-v1) and 0.71 x (the cartpole) the
+    # trial-episode of 30 (docs/performance.md)
+    batch: all
+    trial: [task=acrobot_v1, task.episodes=150]
+    # the giant swing's grid, so that the three tasks' sweeps are the same settings
+    sweep:
+      agent.alpha: [0.05, 0.1, 0.3]
+      agent.gamma: [0.8, 0.9, 0.95]
+    conditions:
+      q_egreedy: [agent=q_egreedy]
+      ls_q: [agent=ls_q]
+    scales:
+      smoke:
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=3, task.episode_steps=100]
+        problems: [alpha0.1_gamma0.9, alpha0.3_gamma0.8]
+      # the grid's diagonal in one job, as swing_sensitivity (quick: a look, not a result)
+      quick:
+        stack: true
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=4]
+        problems: [alpha0.05_gamma0.8, alpha0.1_gamma0.9, alpha0.3_gamma0.95]
+      paper: {trials: 10, chunk: 10}
+
+  acrobot_v1_bins:
+    description: >-
+      Claim 4 on Acrobot-v1: sensitivity to the coarseness of the observed state, all four
+      state variables' bin counts set together.
+    analysis: task_sensitivity
+    seed: 20130403
+    target: ls_q
+    trial: [task=acrobot_v1, task.episodes=150]  # as acrobot_v1_sensitivity
+    # one step coarser and one finer than Sutton's (1996) 6 intervals per variable, every
+    # variable together (a sweep of each alone would be 81 problems): three tasks, one
+    # process per condition
+    batch: all
+    problems:
+      bins5: [task.theta1_bins=5, task.theta2_bins=5, task.dtheta1_bins=5, task.dtheta2_bins=5]
+      bins6: [task.theta1_bins=6, task.theta2_bins=6, task.dtheta1_bins=6, task.dtheta2_bins=6]
+      bins7: [task.theta1_bins=7, task.theta2_bins=7, task.dtheta1_bins=7, task.dtheta2_bins=7]
+    conditions:
+      q_egreedy: [agent=q_egreedy]
+      ls_q: [agent=ls_q]
+    scales:
+      smoke:
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=3, task.episode_steps=100]
+        problems: [bins5, bins6]
+      # the two ends, in one job: three tasks are three engines (the quick run's budget)
+      quick:
+        stack: true
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=4]
+        problems: [bins5, bins7]
+      paper: {trials: 10, chunk: 10}
+
   acrobot_v1_tuning:
     description: >-
       Equal tuning on Acrobot-v1: swing_tuning's candidates and rule, on tuning trials of
@@ -393,6 +463,66 @@ experiments:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=4], stack: true}
       paper: {trials: 50, chunk: 50, trial: [task.episodes=60]}
+
+  cartpole_sensitivity:
+    description: >-
+      Claim 4 on the cartpole swing-up: sensitivity to the learning rate alpha and the
+      discount gamma, Q-learning against LS-Q, on swing_sensitivity's grid, with fewer
+      trials and episodes than the main experiment (the task's tuning length).
+    analysis: task_sensitivity
+    seed: 20130502
+    target: ls_q
+    batch: all  # the whole grid in one engine per condition, as acrobot_v1_sensitivity
+    trial: [task=cartpole, task.episodes=40]
+    sweep:  # the giant swing's grid
+      agent.alpha: [0.05, 0.1, 0.3]
+      agent.gamma: [0.8, 0.9, 0.95]
+    conditions:
+      q_egreedy: [agent=q_egreedy]
+      ls_q: [agent=ls_q]
+    scales:
+      smoke:
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=3, task.episode_steps=200]
+        problems: [alpha0.1_gamma0.9, alpha0.3_gamma0.8]
+      quick:
+        stack: true
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=2]
+        problems: [alpha0.05_gamma0.8, alpha0.1_gamma0.9, alpha0.3_gamma0.95]
+      paper: {trials: 10, chunk: 10}
+
+  cartpole_bins:
+    description: >-
+      Claim 4 on the cartpole swing-up: sensitivity to the coarseness of the observed
+      state, the number of pole-angle bins.
+    analysis: task_sensitivity
+    seed: 20130503
+    target: ls_q
+    trial: [task=cartpole, task.episodes=40]  # as cartpole_sensitivity
+    batch: all  # three tasks, one process per condition
+    # the default 12 halved and doubled, as swing_bins' bar angle (the pole angle is the
+    # cartpole's angle of the swing; the cart position's 5 bins are kept)
+    sweep:
+      task.angle_bins: [6, 12, 24]
+    conditions:
+      q_egreedy: [agent=q_egreedy]
+      ls_q: [agent=ls_q]
+    scales:
+      smoke:
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=3, task.episode_steps=200]
+        problems: [angle_bins6, angle_bins12]
+      quick:  # the two ends, as acrobot_v1_bins
+        stack: true
+        trials: 2
+        chunk: 2
+        trial: [task.episodes=2]
+        problems: [angle_bins6, angle_bins24]
+      paper: {trials: 10, chunk: 10}
 
   cartpole_tuning:
     description: >-
@@ -440,6 +570,7 @@ claims:
     robustness: swing_robustness
   ls_q_needs_no_tuning:
     statement: LS-Q performs well without parameter tuning (sensitivity over alpha, gamma, bins).
+    task: giant swing
     judge: swing_needs_no_tuning
     experiments: [swing_sensitivity, swing_bins]
     target: ls_q
@@ -561,3 +692,33 @@ claims:
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
     first: first_success_episode
+  # Claim 4 again on the two standard tasks: the same judge on each task's own sweeps, and
+  # the gain from that task's equal tuning in its main experiment.
+  ls_q_needs_no_tuning_acrobot_v1:
+    statement: >-
+      LS-Q performs well without parameter tuning on gymnasium's Acrobot-v1 (sensitivity
+      over alpha, gamma, bins).
+    family: ls_q_needs_no_tuning
+    task: Acrobot-v1
+    judge: swing_needs_no_tuning
+    experiments: [acrobot_v1_sensitivity, acrobot_v1_bins]
+    target: ls_q
+    baseline: q_egreedy
+    tuning_gain:
+      experiment: acrobot_v1
+      metric: learning_reward
+      pairs: {ls_q: ls_q_tuned, q_egreedy: q_egreedy_tuned, q_softmax: q_softmax_tuned, ucb_q: ucb_q_tuned}
+  ls_q_needs_no_tuning_cartpole:
+    statement: >-
+      LS-Q performs well without parameter tuning on dm_control's cartpole swing-up
+      (sensitivity over alpha, gamma, bins).
+    family: ls_q_needs_no_tuning
+    task: cartpole swing-up
+    judge: swing_needs_no_tuning
+    experiments: [cartpole_sensitivity, cartpole_bins]
+    target: ls_q
+    baseline: q_egreedy
+    tuning_gain:
+      experiment: cartpole
+      metric: learning_reward
+      pairs: {ls_q: ls_q_tuned, q_egreedy: q_egreedy_tuned, q_softmax: q_softmax_tuned, ucb_q: ucb_q_tuned}
