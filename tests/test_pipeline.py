@@ -104,6 +104,26 @@ def test_report_judges_claim_one_from_the_data(smoke_run):
     assert any(f"v-{v.replace(' ', '-')}" in html for v in verdicts)
 
 
+def test_report_judges_claim_4_on_each_of_its_three_tasks(smoke_run):
+    """Claim 4's family: the giant swing, Acrobot-v1 and the cartpole, each from its own
+    sweeps (analysis task_sensitivity on the standard tasks), one line over the three."""
+    html = (smoke_run / "paper/build/report.html").read_text()
+    family = html.split('<a href="#claim-ls_q_needs_no_tuning">4.</a>', 1)[1].split("</tbody>")[0]
+    tally = r'<span class="tally">(Holds on \d of 3 tasks|Judged on none of its 3)'
+    assert re.search(tally, family)
+    for claim_id, task in (
+        ("ls_q_needs_no_tuning", "giant swing"),
+        ("ls_q_needs_no_tuning_acrobot_v1", "Acrobot-v1"),
+        ("ls_q_needs_no_tuning_cartpole", "cartpole swing-up"),
+    ):
+        assert f'<a href="#claim-{claim_id}">{task}</a>' in family
+        assert f'id="claim-{claim_id}"' in html
+    sweeps = ("acrobot_v1_sensitivity", "acrobot_v1_bins", "cartpole_sensitivity", "cartpole_bins")
+    for sweep in sweeps:
+        assert f"{sweep}: ls_q significantly worse than q_egreedy at" in html
+        assert (smoke_run / f"results/figures/{sweep}/sensitivity_final_reward.png").is_file()
+
+
 def test_report_records_provenance(smoke_run, repo):
     import hashlib
 
