@@ -207,3 +207,11 @@ def test_validation_shortcut_keeps_hydras_errors(config):
 
     with composer(reuse_groups=True) as fast, pytest.raises(Exception, match="refrence"):
         fast(["task=bandit", "agent=ls", "agent.refrence=pool"])
+
+
+def test_every_shipped_experiment_has_a_seed_of_its_own(config):
+    # a seed shared by two experiments would give them the same random first episodes
+    # and exploration streams: not independent samples, and a tuning seed reused in
+    # evaluation
+    seeds = [spec["seed"] for spec in config["experiments"].values()]
+    assert len(seeds) == len(set(seeds)), sorted(s for s in seeds if seeds.count(s) > 1)
