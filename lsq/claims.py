@@ -24,6 +24,8 @@ PARTLY = "partly replicates"
 FAILS = "does not replicate"
 NOT_RUN = "not run yet"
 NOT_TESTABLE = "not testable: the target does not learn"
+# claim 4: a sweep whose baseline learns at no more than half its settings shows nothing
+NO_BASELINE_LEARNING = "not testable: the baseline does not learn"
 
 
 @dataclass
@@ -439,6 +441,10 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
     that is worse almost everywhere). replicates: (a) and (b) in every sweep, and (c);
     partly replicates: (a) in every sweep, or (b) in every sweep or (c) with the gate open
     (worse at fewer than half of every sweep's settings); does not replicate: otherwise.
+    Only sweeps where the baseline learns (gain over the random level, 95% CI above zero)
+    at more than half of the settings count (a sweep without random-action episodes, whose
+    gain is not measured, counts); with none, 'not testable: the baseline does not learn'
+    (a sweep too short for learning says nothing about tuning).
     """
     target, baseline = claim["target"], claim["baseline"]
     rows, texts = [], []
@@ -452,6 +458,9 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
             & (tests["other"] == baseline)
         ]
         worse = int((pair["outcome"] == "target worse").sum())
+        gains = final[(final["metric"] == GAIN) & (final["condition"] == baseline)]
+        # no random episodes (no gain measured): the sweep counts, as before the gate
+        learns_at = int((gains["ci_low"] > 0).sum()) if len(gains) else len(pair)
         means = final[final["metric"] == "final_reward"].pivot_table(
             index="problem", columns="condition", values="mean"
         )
@@ -474,6 +483,8 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
                 "a": worse == 0,
                 "b": defined and spread[target] <= spread[baseline],
                 "gate": worse < len(pair) / 2,
+                "baseline_learns_at": learns_at,
+                "informative": learns_at > len(pair) / 2,
             }
         )
         ranges = "; ".join(
@@ -485,12 +496,24 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
             f"{len(pair)} settings, better at {rows[-1]['target_better_at']}; relative range "
             f"of final reward (from the random level) {ranges}"
             + ("" if defined else ", so (b) gives no credit")
+            + f"; {baseline} learns (gain over random, 95% CI above zero) at {learns_at} of "
+            f"{len(pair)} settings"
+            + ("" if rows[-1]["informative"] else ", too few: this sweep is not counted")
             + "."
         )
     if not rows:
         return Verdict(NOT_RUN, "No sensitivity sweep was found.", "—")
     details = pd.DataFrame(rows)
-    a_all, b_all, gate = (bool(details[k].all()) for k in ("a", "b", "gate"))
+    if not details["informative"].any():
+        return Verdict(
+            NO_BASELINE_LEARNING,
+            " ".join(texts) + f" In no sweep does {baseline} learn at more than half of the "
+            "settings, so no sweep can show whether the target needs tuning.",
+            _rule(swing_needs_no_tuning),
+            details.drop(columns=["a", "b", "gate", "informative"]),
+        )
+    counted = details[details["informative"]]
+    a_all, b_all, gate = (bool(counted[k].all()) for k in ("a", "b", "gate"))
     gains = tuning_gains(claim, evidence)
     c = tuning_gain_condition(gains, target, baseline)
     c_holds = c is not None and c["holds"]
@@ -505,7 +528,7 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
         summary += " " + c["text"]
     removed = [k for k, held in (("(b)", b_all), ("(c)", c_holds)) if held]
     if not gate and not a_all and removed:
-        closed = details[~details["gate"]]
+        closed = counted[~counted["gate"]]
         summary += (
             f" The gate removes the credit of {' and '.join(removed)}: {target} is "
             "significantly worse than "
@@ -517,7 +540,7 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
             + " (at least half), and being insensitive or gaining little from tuning is no "
             "merit in an agent that is worse at most settings."
         )
-    details = details.drop(columns=["a", "b", "gate"])
+    details = details.drop(columns=["a", "b", "gate", "informative"])
     if c is not None:
         shown = gains.drop(columns=["tuned_values", "default_values"])
         details = pd.concat([details, shown], ignore_index=True)

@@ -669,3 +669,32 @@ def test_learnability_prints_a_signal_of_1e_13_as_such():
     judged = claims.learnability({"agent": "q"}, _final("q", rows))
     assert not judged["passed"]
     assert "gain over random 2e-13 [-1e-13, 5e-13]" in judged["text"]
+
+
+def with_baseline_gains(evidence: dict, learns: list[bool]) -> dict:
+    """``evidence``'s sweep with the baseline's gain over random at each setting: a CI
+    above zero where ``learns``, reaching zero elsewhere."""
+    sweep = evidence["s"]
+    settings = list(sweep.tests["problem"])
+    gains = pd.DataFrame(
+        [
+            {"problem": p, "condition": "q", "metric": "gain_over_random", "mean": 5.0,
+             "ci_low": 1.0 if ok else -1.0, "ci_high": 9.0}
+            for p, ok in zip(settings, learns, strict=True)
+        ]
+    )  # fmt: skip
+    final = pd.concat([sweep.final, gains], ignore_index=True)
+    return {"s": claims.Evidence("s", sweep.analysis, sweep.tests, final, pd.DataFrame())}
+
+
+def test_a_sweep_whose_baseline_does_not_learn_decides_nothing():
+    # the same sweep replicates where Q-learning learns at most settings...
+    evidence = sweep_evidence([100, 95, 98], [100, 50, 70], [NONE, BETTER, BETTER])
+    claim = {**SWING_CLAIM, "judge": "swing_needs_no_tuning"}
+    learnt = claims.judge(claim, with_baseline_gains(evidence, [True, True, False]))
+    assert learnt.verdict == claims.REPLICATES
+    assert "q learns (gain over random, 95% CI above zero) at 2 of 3 settings." in learnt.summary
+    # ...and is not testable where it learns at one of three: nothing to tune there
+    still = claims.judge(claim, with_baseline_gains(evidence, [True, False, False]))
+    assert still.verdict == claims.NO_BASELINE_LEARNING
+    assert "at 1 of 3 settings, too few: this sweep is not counted" in still.summary
