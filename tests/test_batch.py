@@ -12,10 +12,12 @@ import pandas as pd
 import pytest
 import yaml
 
+from lsq import batch as batch_app
 from lsq.bandits.config import BanditTaskConfig, EpsilonGreedyConfig, LSConfig, ThompsonConfig
 from lsq.bandits.simulate import run_chunk, run_chunks
 from lsq.plan import Plan
 from lsq.seeding import trial_seeds
+from lsq.td import learn
 from lsq.validation import ConfigError
 from tests.conftest import trim_claims
 
@@ -152,7 +154,7 @@ def test_batch_app_refuses_a_bad_problem_and_writes_nothing(tmp_path, bad, messa
 
 SWING = ["task=giant_swing", "task.episodes=2", "task.episode_steps=60", "experiment=demo",
          "problem=default", "seed=3", "trials.count=3"]  # fmt: skip
-CANDIDATES = {  # two that stack in one engine (numbers differ), one that does not (agent)
+CANDIDATES = {  # two that differ in numbers, one in its agent: all in one engine
     "q.eps0.05": ["agent=q_egreedy", "agent.epsilon=0.05", "agent.alpha=0.3"],
     "q.eps0.2": ["agent=q_egreedy", "agent.epsilon=0.2"],
     "soft.tau0.1": ["agent=q_softmax", "agent.tau=0.1"],
@@ -161,8 +163,31 @@ CANDIDATES = {  # two that stack in one engine (numbers differ), one that does n
 
 def test_a_stack_of_candidates_writes_what_each_writes_alone(tmp_path):
     """tuning.stack's jobs: a tuning group's candidates in one lsq.batch, stacked in one
-    giant-swing engine where they can be, each equal cell by cell to its lsq.trial run."""
+    giant-swing engine, each equal cell by cell to its lsq.trial run."""
     assert_batch_equals_each_alone(tmp_path, SWING, "condition", CANDIDATES)
+
+
+READINGS = {  # a scale's stack of conditions whose agents differ in options and class
+    "ls_q": ["agent=ls_q"],
+    "ls_q_per_state": ["agent=ls_q", "agent.normalize=per_state"],
+    "ls_q_td_sign": ["agent=ls_q", "agent.table=td_sign"],
+    "ucb_q": ["agent=ucb_q"],
+}
+
+
+def test_a_stack_of_readings_runs_in_one_engine(tmp_path, monkeypatch):
+    engines = []
+    simulate = learn.simulate
+    monkeypatch.setattr(
+        learn, "simulate", lambda *a, **k: engines.append(len(a[2])) or simulate(*a, **k)
+    )
+    out = tmp_path / "stack.parquet"
+    problems = [json.dumps([*SWING, *o, f"condition={n}"]) for n, o in READINGS.items()]
+    batch_app.main([*(f"--problem={p}" for p in problems), "--output", str(out)])
+    assert engines == [3 * len(READINGS)]
+    assert pd.read_parquet(out).groupby("condition").size().to_dict() == dict.fromkeys(
+        READINGS, 3 * 2
+    )
 
 
 def test_batch_app_refuses_a_pair_given_twice(tmp_path):

@@ -193,6 +193,19 @@ def test_a_trial_gives_the_same_rows_alone_or_in_a_chunk(agent, monkeypatch):
         pd.testing.assert_frame_equal(table, run(*item).episodes, check_exact=True)
 
 
+def test_agents_of_other_classes_stack_while_their_episodes_end_apart(monkeypatch):
+    # Three agent classes and two LS-Q readings in one engine, their episodes (greedy ones
+    # included) ending at different steps: each call's rows are split among the agents,
+    # and every condition's table is the one it gets alone.
+    agents = [*AGENTS, LSQConfig(gamma=0.9, normalize="per_state", selection="softmax")]
+    items = [(TASK, agent, trial_seeds(11, 0, 3), [0, 1, 2]) for agent in agents]
+    monkeypatch.setattr(learn, "open_engine", lambda task, n, threads=1: ChainEngine(task, n))
+    stacked = learn.run_chunks(items)
+    assert pd.concat(stacked).groupby("episode").steps.nunique().max() > 1
+    for item, table in zip(items, stacked, strict=True):
+        pd.testing.assert_frame_equal(table, run(*item).episodes, check_exact=True)
+
+
 def test_every_trial_runs_its_episodes_and_steps_add_up(monkeypatch):
     updates = np.zeros(5, dtype=np.int64)
     real = QEpsilonGreedy.update

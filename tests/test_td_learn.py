@@ -9,10 +9,13 @@ import pandas as pd
 import pytest
 from scipy import stats
 
+from lsq.acrobot_v1.config import AcrobotV1TaskConfig
+from lsq.cartpole.config import CartpoleTaskConfig
 from lsq.seeding import trial_seeds
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import LockstepEngine, SimulationDiverged
 from lsq.td import learn
+from lsq.td.agents import LSQ, StackedAgents, make_agent
 from lsq.td.config import LSQConfig, QEpsilonGreedyConfig, QSoftmaxConfig, UCBQConfig
 from lsq.td.learn import run_chunk, run_chunks, simulate
 
@@ -55,7 +58,7 @@ def test_a_trial_gives_the_same_rows_alone_or_in_a_chunk(agent):
 def test_stacked_chunks_give_each_chunk_its_own_table(monkeypatch):
     # Four chunks of a sensitivity grid (same task and agent, other alpha, gamma or
     # epsilon; trial ids repeat across them), one of another agent and one of another
-    # task: the first four share one engine, and every table equals its chunk's alone.
+    # task: the first five share one engine, and every table equals its chunk's alone.
     base = QEpsilonGreedyConfig()
     agents = [base, replace(base, alpha=0.3), replace(base, gamma=0.5), replace(base, epsilon=0.4)]
     items = [(TINY, agent, trial_seeds(5, 0, 2), [0, 1]) for agent in agents]
@@ -66,7 +69,7 @@ def test_stacked_chunks_give_each_chunk_its_own_table(monkeypatch):
         learn, "simulate", lambda *a, **k: engines.append(len(a[2])) or simulate(*a, **k)
     )
     stacked = run_chunks(items)
-    assert engines == [8, 2, 3]  # trials per engine
+    assert engines == [10, 3]  # trials per engine
     for item, table in zip(items, stacked, strict=True):
         pd.testing.assert_frame_equal(table, run_chunk(*item))
     # ... and the parameters do act: each of the grid's tables differs from the base one.
@@ -74,14 +77,57 @@ def test_stacked_chunks_give_each_chunk_its_own_table(monkeypatch):
         assert not np.allclose(table.q_change, stacked[0].q_change)
 
 
-def test_one_agent_takes_per_trial_parameters_only():
-    items = [
-        (TINY, LSQConfig(), trial_seeds(5, 0, 1), [0]),
-        (TINY, LSQConfig(normalize="per_state"), trial_seeds(5, 1, 1), [1]),
-    ]
+# Agents that differ in options and class: LS-Q's readings (every option of docs/ls_q.md
+# at least once) beside the three other agents.
+READINGS = [
+    LSQConfig(),
+    LSQConfig(normalize="per_state", count="discounted"),
+    LSQConfig(normalize="aspiration", aspiration="running"),
+    LSQConfig(table="td_sign", count="discounted"),
+    LSQConfig(normalize="aspiration", selection="softmax", alpha=0.3),
+    LSQConfig(table="advantage_sign"),
+    QEpsilonGreedyConfig(epsilon=0.3),
+    QSoftmaxConfig(),
+    UCBQConfig(normalize="per_state"),
+]
+STACKED_TASKS = {
+    "giant_swing": replace(TINY, greedy_evaluations=1),
+    "cartpole": CartpoleTaskConfig(episode_steps=40, episodes=3, greedy_evaluations=1),
+    # Episodes that end at the goal (here greedy ones) while other trials go on.
+    "acrobot_v1": AcrobotV1TaskConfig(episodes=1, greedy_evaluations=1),
+}
+
+
+@pytest.mark.parametrize("task", STACKED_TASKS.values(), ids=list(STACKED_TASKS))
+def test_agents_of_other_options_and_classes_stack_bit_for_bit(task, monkeypatch):
+    # Every reading in one engine; trial ids and seeds repeat across the conditions (as an
+    # experiment's conditions share them), and a repeated reading is a condition of its own.
+    items = [(task, agent, trial_seeds(3, 0, 2), [0, 1]) for agent in READINGS]
+    items.append((task, READINGS[0], trial_seeds(3, 2, 1), [2]))
+    engines = []
+    monkeypatch.setattr(
+        learn, "simulate", lambda *a, **k: engines.append(len(a[2])) or simulate(*a, **k)
+    )
+    stacked = run_chunks(items)
+    assert engines == [2 * len(READINGS) + 1]
+    monkeypatch.undo()
+    for item, table in zip(items, stacked, strict=True):
+        assert table.equals(run_chunk(*item)), item[1]
+    if "steps" in stacked[0]:  # some episodes ended early: subsets of rows were routed
+        lengths = pd.concat(stacked)[["steps", "greedy_steps"]].to_numpy()
+        assert (lengths < task.episode_steps).any()
+
+
+def test_one_agent_class_takes_per_trial_parameters_only():
+    cfgs = [LSQConfig(), LSQConfig(normalize="per_state")]
+    rngs = [np.random.default_rng(i) for i in range(2)]
     with pytest.raises(ValueError, match="may differ only in alpha, gamma, epsilon, tau"):
-        simulate(TINY, [items[0][1], items[1][1]], trial_seeds(5, 0, 2), [0, 1])
-    assert len(run_chunks(items)) == 2  # run_chunks keeps them apart instead
+        LSQ(cfgs, 2, 5, 3, (0.0, 1.0), rngs)
+    stacked = make_agent([*cfgs, UCBQConfig()], 3, 5, 3, (0.0, 1.0), [*rngs, rngs[0]])
+    assert isinstance(stacked, StackedAgents)  # make_agent stacks them instead
+    assert [m.tolist() for m in stacked.members] == [[0], [1], [2]]
+    numbers = [cfgs[0], replace(cfgs[0], alpha=0.5)]
+    assert isinstance(make_agent(numbers, 2, 5, 3, (0.0, 1.0), rngs), LSQ)
 
 
 @pytest.mark.parametrize("agent", [QEpsilonGreedyConfig(), LSQConfig()], ids=lambda c: c.name)

@@ -22,10 +22,13 @@ deterministic up to ties, so theirs is ``select`` itself):
   running variance of normalised TD targets.
 
 Stacking: an agent may be given one config per trial instead of one for all.  The
-trials may then differ in the numeric parameters ``PER_TRIAL`` (alpha, gamma, epsilon,
-tau; held as arrays [trials]) and must agree on everything else (``shared_options``), so
-one agent runs several problems of a sensitivity grid; each trial's numbers are the ones
-it gets alone, because every operation is elementwise over trials.
+trials of one agent class may then differ in the numeric parameters ``PER_TRIAL``
+(alpha, gamma, epsilon, tau; held as arrays [trials]) and must agree on everything else
+(``shared_options``), so one agent runs several problems of a sensitivity grid; each
+trial's numbers are the ones it gets alone, because every operation is elementwise over
+trials.  Trials that differ in options or class (LS-Q's readings, epsilon-greedy beside
+UCB-Q) get a ``StackedAgents`` from ``make_agent``: one such agent per group of trials
+that share their options, each call's rows routed to their own.
 
 Subsets of trials: ``act``, ``update`` and ``greedy`` take ``rows``, the trials that
 take this step (their arrays then of those trials, in order; None: every trial), so
@@ -498,6 +501,96 @@ class UCBQ(QLearningAgent):
 AGENTS = {"q_egreedy": QEpsilonGreedy, "q_softmax": QSoftmax, "ls_q": LSQ, "ucb_q": UCBQ}
 
 
+def option_groups(cfgs: Sequence[QLearningConfig]) -> list[np.ndarray]:
+    """Return the trials (indices into ``cfgs``) of each group that shares its class and
+    options (``shared_options``), groups in the order of their first trial."""
+    groups: dict[tuple, list[int]] = {}
+    for i, c in enumerate(cfgs):
+        groups.setdefault((type(c), shared_options(c)), []).append(i)
+    return [np.asarray(members, dtype=np.int64) for members in groups.values()]
+
+
+class StackedAgents:
+    """Trials whose agents differ in options or class, as one agent.
+
+    One sub-agent per group of trials that share their class and options
+    (``option_groups``), each owning a fixed set of the trials (its ``members``, in
+    order).  ``act``, ``update`` and ``greedy`` hand each sub-agent the rows it owns
+    (``rows``: None, every trial, or int indices) and put its results back in the order
+    of the rows; a sub-agent none of whose trials takes the step is not called, and one
+    all of whose trials take it gets ``rows=None``.  A trial's numbers are the ones it
+    gets alone: it lives in one sub-agent, with its own Generator, and every sub-agent
+    works elementwise over its trials.
+    """
+
+    def __init__(
+        self,
+        cfgs: Sequence[QLearningConfig],
+        n_states: int,
+        n_actions: int,
+        reward_bounds: tuple[float, float],
+        rngs: Sequence[np.random.Generator],
+    ):
+        if len(rngs) != len(cfgs):
+            raise ValueError(f"need one Generator per trial: {len(rngs)} for {len(cfgs)} trials")
+        self.members = option_groups(cfgs)
+        self.agents = []
+        for members in self.members:
+            group, streams = [cfgs[i] for i in members], [rngs[i] for i in members]
+            agent = make_agent(group, len(members), n_states, n_actions, reward_bounds, streams)
+            self.agents.append(agent)
+        self.n_trials, self.n_actions = len(cfgs), n_actions
+        self.owner = np.empty(self.n_trials, dtype=np.int64)  # trial -> its sub-agent
+        self.local = np.empty(self.n_trials, dtype=np.int64)  # trial -> its row there
+        for k, members in enumerate(self.members):
+            self.owner[members] = k
+            self.local[members] = np.arange(len(members))
+
+    def parts(self, rows: np.ndarray | None):
+        """Yield (sub-agent, positions in the call's arrays, its rows) for every
+        sub-agent owning some of ``rows`` (None: every trial)."""
+        if rows is None:
+            for agent, members in zip(self.agents, self.members, strict=True):
+                yield agent, members, None
+            return
+        rows = np.asarray(rows)
+        owner = self.owner[rows]
+        for k, agent in enumerate(self.agents):
+            at = np.flatnonzero(owner == k)
+            if at.size == 0:
+                continue
+            local = self.local[rows[at]]
+            whole = local.size == self.members[k].size and (local == np.arange(local.size)).all()
+            yield agent, at, None if whole else local
+
+    def route(self, rows: np.ndarray | None, call) -> np.ndarray:
+        """Return the results of ``call(agent, at, its rows)`` of every part, in row order."""
+        out = None
+        for agent, at, local in self.parts(rows):
+            result = call(agent, at, local)
+            if out is None:
+                out = np.empty(self.n_trials if rows is None else len(rows), result.dtype)
+            out[at] = result
+        return out
+
+    def act(self, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Return each trial's action in its state ``s`` (as ``QLearningAgent.act``)."""
+        return self.route(rows, lambda agent, at, local: agent.act(s[at], local))
+
+    def greedy(self, s: np.ndarray, u: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Return each trial's action without exploration (as ``QLearningAgent.greedy``)."""
+        return self.route(rows, lambda agent, at, local: agent.greedy(s[at], u[at], local))
+
+    def update(self, s, a, r, s_next, rows=None, terminal=None) -> np.ndarray:
+        """Learn from one transition of each trial (as ``QLearningAgent.update``)."""
+
+        def call(agent, at, local):
+            done = None if terminal is None else terminal[at]
+            return agent.update(s[at], a[at], r[at], s_next[at], local, done)
+
+        return self.route(rows, call)
+
+
 def make_agent(
     cfg: QLearningConfig | Sequence[QLearningConfig],
     n_trials: int,
@@ -505,9 +598,16 @@ def make_agent(
     n_actions: int,
     reward_bounds: tuple[float, float],
     rngs: Sequence[np.random.Generator],
-) -> QLearningAgent:
+) -> QLearningAgent | StackedAgents:
     """Return the agent named by ``cfg.name`` for ``n_trials`` trials, one Generator each
-    (``cfg``: one config for all trials, or one per trial; see ``per_trial_configs``)."""
+    (``cfg``: one config for all trials, or one per trial; see ``per_trial_configs``);
+    per-trial configs that differ in more than ``PER_TRIAL`` give a ``StackedAgents``."""
+    if not isinstance(cfg, QLearningConfig):
+        cfg = list(cfg)
+        if len(cfg) != n_trials:
+            raise ValueError(f"need one agent config per trial: {len(cfg)} for {n_trials} trials")
+        if len(option_groups(cfg)) > 1:
+            return StackedAgents(cfg, n_states, n_actions, reward_bounds, rngs)
     name = per_trial_configs(cfg, n_trials)[0].name
     if name not in AGENTS:
         raise ValueError(f"unknown agent {name!r}: expected one of {sorted(AGENTS)}")

@@ -65,7 +65,7 @@ from lsq.metrics import EpisodeAccumulator, EpisodeMetrics
 from lsq.seeding import AGENT, EVALUATION, INITIAL, TASK, stream
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import GiantSwingDomain
-from lsq.td.agents import UNIFORM_BLOCK, UniformBlocks, make_agent, shared_options
+from lsq.td.agents import UNIFORM_BLOCK, UniformBlocks, make_agent
 from lsq.td.config import QLearningConfig
 
 # The giant swing's greedy evaluation columns and the episode metric each holds (NaN: not
@@ -99,14 +99,14 @@ def run_chunks(
 ) -> list[pd.DataFrame]:
     """Return ``run_chunk(*item)`` for every item (task, agent, seeds, trial_ids), in order.
 
-    Items with equal task configs and agents that share their options (all but the
-    numeric parameters) run stacked in one engine, one agent config per trial.
+    Items with equal task configs run stacked in one engine, one agent config per trial
+    (``stack_key``).
     """
     groups: dict[str, list[int]] = {}
     for i, (task, agent, seeds, trial_ids) in enumerate(items):
         if len(seeds) != len(trial_ids):
             raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
-        groups.setdefault(repr((task, shared_options(agent))), []).append(i)
+        groups.setdefault(stack_key(task, agent), []).append(i)
     tables: list[pd.DataFrame | None] = [None] * len(items)
     for members in groups.values():
         agents, seeds, trial_ids, sizes = [], [], [], []
@@ -122,6 +122,12 @@ def run_chunks(
         for i, start, stop in zip(members, rows[:-1], rows[1:], strict=True):
             tables[i] = table.episodes.iloc[start:stop].reset_index(drop=True)
     return tables
+
+
+def stack_key(task, agent: QLearningConfig) -> str:
+    """Return what the items of one engine share: the task config alone, whatever their
+    agents (``lsq.td.agents.StackedAgents``)."""
+    return repr(task)
 
 
 def simulate(
