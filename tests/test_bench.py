@@ -114,3 +114,15 @@ def test_acrobot_v1_benchmark_reports_its_ratio_side_by_side(tmp_path):
     )
     assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (4, 20, 2)
     assert result["gymnasium_version"] == "1.4.0"
+
+
+def test_stacking_benchmark_reports_its_ratio_side_by_side(tmp_path):
+    result = run_bench(
+        tmp_path,
+        "stacking",
+        *("--task", "cartpole", "--trials", "2", "--episodes", "1", "--episode-steps", "20"),
+    )
+    assert result["separate_over_stacked"] == (
+        result["separate_us_per_trial_step"] / result["stacked_us_per_trial_step"]
+    )
+    assert (result["conditions"], result["useful_trial_steps"], result["repeats"]) == (11, 880, 2)

@@ -1,0 +1,122 @@
+"""Benchmark: conditions whose agents differ in options and class, each in its own engine
+against all in one stacked engine (``lsq.td.learn.run_chunks``), measured side by side.
+
+``python -m lsq.bench stacking --task giant_swing --json FILE``.  The conditions are the
+robustness experiment's (``READINGS``: the nine LS-Q readings and the two Q-learning
+baselines at their defaults), ``--trials`` trials each (their trial ids and seeds shared,
+as an experiment's conditions share them), ``--episodes`` episodes of the task's own
+length and ``--greedy-evaluations`` greedy episodes.  (a) separate: ``run_chunk`` of each
+condition in turn, one engine each (what a job per condition simulates, less its
+start-up); (b) stacked: ``run_chunks`` of all of them, one engine.  With ``--repeats`` k
+both run k times in turn and each cost is the least of its k (CPU time, which a shared
+machine's bursts disturb less than wall time); every stacked table must equal its
+condition's alone.  Costs are per useful trial-step: the steps the trials' episodes
+(greedy ones included) take, so the steps a stacked engine spends on trials that have
+finished their episodes (a task whose episodes end early) count as its cost.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+
+from lsq.seeding import trial_seeds
+from lsq.td.config import LSQConfig, QEpsilonGreedyConfig, QSoftmaxConfig
+from lsq.td.learn import run_chunk, run_chunks
+
+# The robustness experiment's conditions (config.yaml, swing_robustness), the tuned
+# baselines at their defaults.
+READINGS = {
+    "ls_q_global": LSQConfig(),
+    "ls_q_per_state": LSQConfig(normalize="per_state"),
+    "ls_q_discounted": LSQConfig(count="discounted"),
+    "ls_q_aspiration": LSQConfig(normalize="aspiration"),
+    "ls_q_aspiration_running": LSQConfig(normalize="aspiration", aspiration="running"),
+    "ls_q_td_sign": LSQConfig(table="td_sign"),
+    "ls_q_advantage_sign": LSQConfig(table="advantage_sign"),
+    "ls_q_softmax": LSQConfig(selection="softmax"),
+    "ls_q_aspiration_softmax": LSQConfig(normalize="aspiration", selection="softmax"),
+    "q_egreedy": QEpsilonGreedyConfig(),
+    "q_softmax": QSoftmaxConfig(),
+}
+
+
+def task_config(name: str):
+    """Return the default task config of the lockstep task ``name``."""
+    if name == "giant_swing":
+        from lsq.swing.config import GiantSwingTaskConfig
+
+        return GiantSwingTaskConfig()
+    if name == "cartpole":
+        from lsq.cartpole.config import CartpoleTaskConfig
+
+        return CartpoleTaskConfig()
+    if name == "acrobot_v1":
+        from lsq.acrobot_v1.config import AcrobotV1TaskConfig
+
+        return AcrobotV1TaskConfig()
+    raise ValueError(f"unknown task {name!r}")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the benchmark's options to ``parser``."""
+    parser.add_argument("--task", default="giant_swing", help="giant_swing, cartpole, acrobot_v1")
+    parser.add_argument("--trials", type=int, default=10, help="trials per condition")
+    parser.add_argument("--episodes", type=int, default=2, help="learning episodes per trial")
+    parser.add_argument("--episode-steps", type=int, help="steps limit (default: the task's)")
+    parser.add_argument("--greedy-evaluations", type=int, default=1)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=2, help="take the least of these")
+
+
+def measure(args: argparse.Namespace) -> dict:
+    """Return the per-trial-step CPU costs (microseconds) of both ways and their ratio."""
+    task = task_config(args.task)
+    task = replace(
+        task,
+        episodes=args.episodes,
+        greedy_evaluations=args.greedy_evaluations,
+        episode_steps=args.episode_steps or task.episode_steps,
+    )
+    seeds, ids = trial_seeds(args.seed, 0, args.trials), list(range(args.trials))
+    items = [(task, agent, seeds, ids) for agent in READINGS.values()]
+    separate_s, stacked_s = [], []
+    for _ in range(max(1, args.repeats)):
+        start = time.process_time()
+        alone = [run_chunk(*item) for item in items]
+        separate_s.append(time.process_time() - start)
+        start = time.process_time()
+        stacked = run_chunks(items)
+        stacked_s.append(time.process_time() - start)
+        for name, a, b in zip(READINGS, alone, stacked, strict=True):
+            if not a.equals(b):
+                raise AssertionError(f"{name}: the stacked table differs from its own")
+    steps = sum(useful_steps(task, table) for table in alone)
+    separate_us, stacked_us = (min(s) * 1e6 / steps for s in (separate_s, stacked_s))
+    return {
+        "task": args.task,
+        "conditions": len(items),
+        "trials_per_condition": args.trials,
+        "episodes": args.episodes,
+        "episode_steps": task.episode_steps,
+        "greedy_evaluations": args.greedy_evaluations,
+        "useful_trial_steps": steps,
+        "separate_us_per_trial_step": separate_us,
+        "stacked_us_per_trial_step": stacked_us,
+        "separate_over_stacked": separate_us / stacked_us,
+        "repeats": len(separate_s),
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+
+
+def useful_steps(task, table: pd.DataFrame) -> int:
+    """Return the control steps the episodes of ``table`` took, greedy ones included."""
+    if "steps" in table:
+        return int(table.steps.sum() + np.nansum(table.greedy_steps))
+    greedy = [c for c in table.columns if c.startswith("greedy_")][0]
+    return int((len(table) + table[greedy].notna().sum()) * task.episode_steps)
