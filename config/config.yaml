@@ -235,7 +235,9 @@ experiments:
         problems: [default, no_velocity_sign]
       # 10 trials x 20 episodes (+1 greedy) on six domains (hands_state runs at
       # no scale: add it here): 54 specifications x 10 paired trials, about 770 s of job
-      # time; 7 domains x 40 episodes took 1760 s and the DAG 48 min (docs/performance.md)
+      # time; 7 domains x 40 episodes took 1760 s and the DAG 48 min (docs/performance.md).
+      # `stack: true` would run the conditions in two jobs, one engine per domain
+      # (about 1.3 x less engine CPU, docs/performance.md "Stacked engines")
       paper:
         trials: 10
         chunk: 10

@@ -10,8 +10,9 @@ would take for that problem alone.  A job per problem costs about a second of st
 (the bandit grid: 45 problems of a few seconds each) sets ``batch`` in config.yaml and
 pays it once.  The bandit simulator also stacks the problems into one vectorised
 simulation.  A tuning experiment with ``tuning.stack`` runs each group's candidates (one
-problem, several conditions) the same way: the giant-swing engine steps those that differ
-only in numbers together (``lsq.td.learn.run_chunks``), sharing its per-step overhead.
+problem, several conditions) the same way, and so does a scale's ``stack`` with an
+experiment's conditions: a lockstep engine steps together the conditions of one task
+config, whatever their agents (``lsq.td.learn.run_chunks``), sharing its per-step overhead.
 The table holds every pair's rows, each exactly as ``lsq.trial`` would compute it alone;
 beside it, the resolved config of each pair, one YAML document each.
 Both files are written atomically; a failure writes neither.

@@ -12,7 +12,8 @@ both run k times in turn and each cost is the least of its k (CPU time, which a 
 machine's bursts disturb less than wall time); every stacked table must equal its
 condition's alone.  Costs are per useful trial-step: the steps the trials' episodes
 (greedy ones included) take, so the steps a stacked engine spends on trials that have
-finished their episodes (a task whose episodes end early) count as its cost.
+finished their episodes (a task whose episodes end early) count as its cost, and
+``stacked_idle_fraction`` is their share of the stacked engine's trial-steps.
 """
 
 from __future__ import annotations
@@ -97,6 +98,9 @@ def measure(args: argparse.Namespace) -> dict:
             if not a.equals(b):
                 raise AssertionError(f"{name}: the stacked table differs from its own")
     steps = sum(useful_steps(task, table) for table in alone)
+    # The stacked engine steps every trial until the slowest one is done.
+    longest = max(useful_steps(task, table[table.trial == i]) for table in alone for i in ids)
+    idle = 1 - steps / (longest * len(items) * len(ids))
     separate_us, stacked_us = (min(s) * 1e6 / steps for s in (separate_s, stacked_s))
     return {
         "task": args.task,
@@ -106,6 +110,7 @@ def measure(args: argparse.Namespace) -> dict:
         "episode_steps": task.episode_steps,
         "greedy_evaluations": args.greedy_evaluations,
         "useful_trial_steps": steps,
+        "stacked_idle_fraction": idle,  # of the stacked engine's trial-steps
         "separate_us_per_trial_step": separate_us,
         "stacked_us_per_trial_step": stacked_us,
         "separate_over_stacked": separate_us / stacked_us,

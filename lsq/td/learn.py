@@ -22,11 +22,13 @@ the last of an episode included: the TD target at a terminal state is the reward
 not a terminal state).  For a domain with ``terminates`` the table has a ``steps``
 column, the episode's length.
 
-Stacking: ``run_chunks`` runs the chunks of one task config whose agents differ at most
-in numeric parameters (alpha, gamma, ...: ``lsq.td.agents.PER_TRIAL``) in one engine,
-each trial with its own parameters, so a sensitivity grid's problems share one
-simulation (fewer, larger MuJoCo rollouts and NumPy calls per step); each chunk's table
-equals the one it gets alone.
+Stacking: ``run_chunks`` runs the chunks of one task config in one engine, each trial
+with its own agent config: those that differ at most in numeric parameters (alpha,
+gamma, ...: ``lsq.td.agents.PER_TRIAL``) share one agent, those of other options or
+classes (LS-Q's readings, epsilon-greedy beside UCB-Q) one ``StackedAgents``, so a
+sensitivity grid's problems or an experiment's conditions share one simulation (fewer,
+larger MuJoCo rollouts and NumPy calls per step); each chunk's table equals the one it
+gets alone.
 
 Greedy evaluation (``task.greedy_evaluations`` = n > 0): after n evenly spaced episodes,
 the last of them the last episode (``task.evaluated_after``), the trial runs one more
