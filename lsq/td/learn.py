@@ -101,14 +101,14 @@ def run_chunks(
 ) -> list[pd.DataFrame]:
     """Return ``run_chunk(*item)`` for every item (task, agent, seeds, trial_ids), in order.
 
-    Items with equal task configs run stacked in one engine, one agent config per trial
-    (``stack_key``).
+    Items with equal task configs run stacked in one engine, one agent config per trial,
+    whatever their agents (``lsq.td.agents.StackedAgents``).
     """
     groups: dict[str, list[int]] = {}
-    for i, (task, agent, seeds, trial_ids) in enumerate(items):
+    for i, (task, _, seeds, trial_ids) in enumerate(items):
         if len(seeds) != len(trial_ids):
             raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
-        groups.setdefault(stack_key(task, agent), []).append(i)
+        groups.setdefault(repr(task), []).append(i)
     tables: list[pd.DataFrame | None] = [None] * len(items)
     for members in groups.values():
         agents, seeds, trial_ids, sizes = [], [], [], []
@@ -124,12 +124,6 @@ def run_chunks(
         for i, start, stop in zip(members, rows[:-1], rows[1:], strict=True):
             tables[i] = table.episodes.iloc[start:stop].reset_index(drop=True)
     return tables
-
-
-def stack_key(task, agent: QLearningConfig) -> str:
-    """Return what the items of one engine share: the task config alone, whatever their
-    agents (``lsq.td.agents.StackedAgents``)."""
-    return repr(task)
 
 
 def simulate(
