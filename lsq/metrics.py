@@ -48,6 +48,7 @@ hanging straight down):
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,6 +56,40 @@ import numpy as np
 TWO_PI = 2 * np.pi
 GIANT_SWING_WINDOW_S = 10.0  # s: a giant swing completes a rotation in every 10 s
 GIANT_SWING_FRACTION = 0.25  # of the episode's steps, at its end: where it is judged
+
+
+# Comparisons (periods x steps x trials) up to which loop_matches compares every period
+# at once; more trials compare one period at a time (faster there).
+LOOP_VECTOR = 1 << 16
+
+
+def loop_matches(z: np.ndarray, max_period: int) -> np.ndarray:
+    """Return, for each period p = 1 .. ``max_period`` and trial, the share of the steps t
+    >= p of the window ``z`` [steps, trials] (oldest first) with z[t] = z[t - p], shape
+    [max_period, trials]: the mean of each period's matches, computed either way as a
+    count over the same divisor (so exactly equal)."""
+    steps, n = z.shape
+    back, valid, divisor = loop_offsets(steps, max_period)
+    if max_period * steps * n > LOOP_VECTOR:
+        counts = np.stack(
+            [np.count_nonzero(z[p:] == z[:-p], axis=0) for p in range(1, max_period + 1)]
+        )
+        return counts / divisor
+    zt = np.ascontiguousarray(z.T)  # [trials, steps]
+    counts = ((zt[:, back] == zt[:, None, :]) & valid).sum(axis=2)  # [trials, periods]
+    return counts.T / divisor
+
+
+@functools.cache
+def loop_offsets(steps: int, max_period: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return loop_matches' step t - p [periods, steps] (0 where t < p), whether t >= p
+    [periods, steps] and each period's number of steps t >= p [periods, 1] (read-only)."""
+    periods = np.arange(1, max_period + 1)[:, None]
+    back = np.arange(steps)[None, :] - periods
+    arrays = (np.maximum(back, 0), back >= 0, steps - periods)
+    for array in arrays:
+        array.flags.writeable = False
+    return arrays
 
 
 def wrap_angle(angle):
@@ -325,11 +360,10 @@ class EpisodeAccumulator:
         if steps >= self.window:
             start = steps % self.window
             z = np.roll(self._pairs[:, cols], -start, axis=0)  # oldest first
-            for p in range(1, self.max_period + 1):
-                match = (z[p:] == z[:-p]).mean(axis=0)
-                np.maximum(best, match, out=best)
-                fresh = (period == 0) & (match >= self.min_match)
-                period[fresh] = p
+            match = loop_matches(z, self.max_period)
+            best = match.max(axis=0)
+            found = match >= self.min_match
+            period = np.where(found.any(axis=0), np.argmax(found, axis=0) + 1, 0)
             rotated = rotations > self._rotations_before_window[cols]
             stagnant = (period > 0) & ~rotated
             if self.success_steps is not None:  # the target reached in the window

@@ -8,6 +8,7 @@ from lsq.metrics import (
     count_rotations,
     episode_metrics,
     giant_window_steps,
+    loop_matches,
 )
 
 TWO_PI = 2 * np.pi
@@ -170,3 +171,13 @@ def test_giant_swing_per_trial_and_past_the_log_capacity():
     acc = EpisodeAccumulator(1, 9)
     acc.reset()
     assert not acc.result().giant_swing[0]
+
+
+@pytest.mark.parametrize("trials", [1, 3, 40])  # every period at once, and one at a time
+def test_loop_matches_are_each_periods_mean_exactly(trials):
+    rng = np.random.default_rng(trials)
+    base = rng.integers(0, 4, (200, trials))
+    z = np.where(rng.random((200, trials)) < 0.7, np.tile(base[:7], (29, 1))[:200], base)
+    expected = np.stack([(z[p:] == z[:-p]).mean(axis=0) for p in range(1, 51)])
+    np.testing.assert_array_equal(loop_matches(z, 50), expected)
+    assert (loop_matches(z, 50)[6] > loop_matches(z, 50)[0]).all()  # the period-7 pattern

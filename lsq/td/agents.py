@@ -150,6 +150,10 @@ def untried_first(N_s: np.ndarray, index: np.ndarray, u: np.ndarray) -> np.ndarr
     """Return an untried action (N = 0) where a row has one, else the argmax of ``index``."""
     untried = N_s == 0
     has_untried = untried.any(axis=1)
+    if not has_untried.any():  # the same choices as below, without the unused half
+        return argmax_random_tie(index, u)
+    if has_untried.all():
+        return choose_among(untried, u)
     # Rows with an untried action may hold undefined (nan) indices: mask them out.
     index = np.where(has_untried[:, None], 0.0, index)
     return np.where(has_untried, choose_among(untried, u), argmax_random_tie(index, u))
