@@ -575,7 +575,7 @@ class StackedAgents:
             if out is None:
                 out = np.empty(self.n_trials if rows is None else len(rows), result.dtype)
             out[at] = result
-        return out
+        return np.empty(0) if out is None else out  # None: no rows
 
     def act(self, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
         """Return each trial's action in its state ``s`` (as ``QLearningAgent.act``)."""
