@@ -237,7 +237,7 @@ experiments:
       # no scale: add it here): 54 specifications x 10 paired trials, about 770 s of job
       # time; 7 domains x 40 episodes took 1760 s and the DAG 48 min (docs/performance.md).
       # `stack: true` would run the conditions in two jobs, one engine per domain
-      # (1.3-1.45 x less engine CPU, docs/performance.md "Stacked engines")
+      # (1.2-1.45 x less engine CPU, docs/performance.md "Stacked engines")
       paper:
         trials: 10
         chunk: 10
