@@ -22,11 +22,13 @@ the last of an episode included: the TD target at a terminal state is the reward
 not a terminal state).  For a domain with ``terminates`` the table has a ``steps``
 column, the episode's length.
 
-Stacking: ``run_chunks`` runs the chunks of one task config whose agents differ at most
-in numeric parameters (alpha, gamma, ...: ``lsq.td.agents.PER_TRIAL``) in one engine,
-each trial with its own parameters, so a sensitivity grid's problems share one
-simulation (fewer, larger MuJoCo rollouts and NumPy calls per step); each chunk's table
-equals the one it gets alone.
+Stacking: ``run_chunks`` runs the chunks of one task config in one engine, each trial
+with its own agent config: those that differ at most in numeric parameters (alpha,
+gamma, ...: ``lsq.td.agents.PER_TRIAL``) share one agent, those of other options or
+classes (LS-Q's readings, epsilon-greedy beside UCB-Q) one ``StackedAgents``, so a
+sensitivity grid's problems or an experiment's conditions share one simulation (fewer,
+larger MuJoCo rollouts and NumPy calls per step); each chunk's table equals the one it
+gets alone.
 
 Greedy evaluation (``task.greedy_evaluations`` = n > 0): after n evenly spaced episodes,
 the last of them the last episode (``task.evaluated_after``), the trial runs one more
@@ -65,7 +67,7 @@ from lsq.metrics import EpisodeAccumulator, EpisodeMetrics
 from lsq.seeding import AGENT, EVALUATION, INITIAL, TASK, stream
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import GiantSwingDomain
-from lsq.td.agents import UNIFORM_BLOCK, UniformBlocks, make_agent, shared_options
+from lsq.td.agents import UNIFORM_BLOCK, UniformBlocks, make_agent
 from lsq.td.config import QLearningConfig
 
 # The giant swing's greedy evaluation columns and the episode metric each holds (NaN: not
@@ -99,14 +101,14 @@ def run_chunks(
 ) -> list[pd.DataFrame]:
     """Return ``run_chunk(*item)`` for every item (task, agent, seeds, trial_ids), in order.
 
-    Items with equal task configs and agents that share their options (all but the
-    numeric parameters) run stacked in one engine, one agent config per trial.
+    Items with equal task configs run stacked in one engine, one agent config per trial,
+    whatever their agents (``lsq.td.agents.StackedAgents``).
     """
     groups: dict[str, list[int]] = {}
-    for i, (task, agent, seeds, trial_ids) in enumerate(items):
+    for i, (task, _, seeds, trial_ids) in enumerate(items):
         if len(seeds) != len(trial_ids):
             raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
-        groups.setdefault(repr((task, shared_options(agent))), []).append(i)
+        groups.setdefault(repr(task), []).append(i)
     tables: list[pd.DataFrame | None] = [None] * len(items)
     for members in groups.values():
         agents, seeds, trial_ids, sizes = [], [], [], []
