@@ -90,7 +90,7 @@ class StepOutcome:
     """
 
     states: np.ndarray  # int64 discrete state after the step
-    rewards: np.ndarray  # float reward of the step, in [0, 1]
+    rewards: np.ndarray  # float reward of the step, in the domain's reward_bounds
     angle: np.ndarray  # the metric angle after the step (rad)
     velocity: np.ndarray  # its rate after the step (rad/s)
     at_target: np.ndarray | None = None  # bool, in the goal region after the step
