@@ -502,6 +502,25 @@ class Plan:
         source = self.experiments[tuning]
         return [{group: source.conditions[c]} for c in source.tuning_groups[group]]
 
+    def _check_robustness_task(self, where: str, study: str, named: list[str]) -> None:
+        """Raise ConfigError unless a claim's robustness study is on the claim's task: its
+        baselines are tuned by a tuning experiment that the claim's experiments use too
+        (a study of another task would judge the claim on that task's baselines)."""
+
+        def tunings(name: str, conditions=None) -> set[str]:
+            tuned = self.experiments[name].tuned
+            return {tuned[c][0] for c in (conditions or tuned) if c in tuned}
+
+        baselines = self.experiments[study].spec["robustness"]["baselines"]
+        theirs = tunings(study, baselines)
+        ours = set().union(*(tunings(name) for name in named)) if named else set()
+        if theirs and ours and not theirs & ours:
+            raise ConfigError(
+                f"{where}: robustness={study!r} compares with baselines tuned by "
+                f"{sorted(theirs)}, but the claim's experiments {named} tune on "
+                f"{sorted(ours)}: the study is of another task (name the task's own study)"
+            )
+
     def check_claims(self) -> None:
         """Raise ConfigError if a claim names an unknown judge, experiment, condition or
         family (lsq.claims.check_families)."""
@@ -530,6 +549,8 @@ class Plan:
                     f"{where}: robustness={robustness!r} is not an experiment with a "
                     "'robustness' block (or a bandit_grid experiment, for claim 1)"
                 )
+            if robustness is not None and "robustness" in self.experiments[robustness].spec:
+                self._check_robustness_task(where, robustness, named)
             problem = claim.get("problem")
             for experiment in named if problem is not None else []:
                 if problem not in self.experiments[experiment].problems:

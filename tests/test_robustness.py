@@ -390,6 +390,17 @@ def test_a_claims_robustness_must_be_a_robustness_experiment(config):
         Plan(bad, "smoke", validate=False)
 
 
+def test_a_claims_robustness_study_must_be_of_its_task(config):
+    bad = copy.deepcopy(config)
+    bad["claims"]["ls_q_learns_faster_acrobot_v1"]["robustness"] = "cartpole_robustness"
+    with pytest.raises(
+        ConfigError,
+        match=r"ls_q_learns_faster_acrobot_v1.*robustness='cartpole_robustness'.*"
+        r"\['cartpole_tuning'\].*\['acrobot_v1_tuning'\]",
+    ):
+        Plan(bad, "smoke", validate=False)
+
+
 def test_a_tuning_gain_pair_must_be_a_tuned_condition(config):
     bad = copy.deepcopy(config)
     bad["claims"]["ls_q_needs_no_tuning"]["tuning_gain"]["pairs"] = {"ls_q": "q_egreedy"}
