@@ -124,9 +124,9 @@ experiments:
       # and the tuned conditions (the same numbers as eight, six fewer start-ups)
       quick: {trials: 8, chunk: 8, trial: [task.episodes=10], stack: true}
       # 50 trials, not the paper's 100: the paper-scale DAG's budget (docs/performance.md);
-      # `stack`: the untuned conditions in one engine, the tuned in another (one engine
-      # shares its per-step overhead over 200 trials; the same tables as a job each)
-      paper: {trials: 50, chunk: 50, stack: true}
+      # one job per condition: a stack of 200 trials in one engine cost 1.36 x the CPU per
+      # trial-step of 50 (docs/performance.md, "Stacked conditions at paper scale")
+      paper: {trials: 50, chunk: 50}
 
   swing_tuning:
     description: >-
@@ -187,10 +187,9 @@ experiments:
     seed: 20130204
     # one greedy evaluation episode at the end (claim 3's greedy_stagnant)
     trial: [task.greedy_evaluations=1]
-    # one job per condition (or stack) and chunk runs three problems one after another
-    # (different tasks: an engine each): at paper scale 2 x 2 stacked jobs of one to six
-    # minutes, which share the two cores better than one job of all six
-    batch: 3
+    # one job per condition and chunk runs the problems one after another (different
+    # tasks: an engine each): 11 jobs at paper scale, not 66 of a second's start-up each
+    batch: all
     problems:
       default: [task=giant_swing]
       bins6: [task=giant_swing, task.bar_angle_bins=6]  # coarser bar angle
@@ -240,13 +239,12 @@ experiments:
         trial: [task.episodes=4]
         problems: [default, no_velocity_sign]
       # 26 trials (the power calculation above) x 20 episodes (+1 greedy) on six domains
-      # (hands_state runs at no scale: add it here): 54 specifications x 26 paired trials.
-      # `stack`: the untuned readings in one engine per domain, the tuned baselines in
-      # another (1.2-1.45 x less CPU than an engine each; docs/performance.md)
+      # (hands_state runs at no scale: add it here): 54 specifications x 26 paired trials;
+      # a job per condition (a stack of 234 trials cost more per trial-step than 26 alone,
+      # docs/performance.md)
       paper:
         trials: 26
         chunk: 26
-        stack: true
         trial: [task.episodes=20]
         problems: [default, bins6, bins24, no_velocity_sign, reward_rotation, hard]
 
@@ -362,8 +360,7 @@ experiments:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100]}
       # quick scale: a look at the whole pipeline within its 5-min budget, not a result
       quick: {trials: 4, chunk: 4, trial: [task.episodes=10], stack: true}
-      # stacked as the main experiment (2.1 x less CPU on this task; docs/performance.md)
-      paper: {trials: 50, chunk: 50, trial: [task.episodes=300], stack: true}
+      paper: {trials: 50, chunk: 50, trial: [task.episodes=300]}
 
   acrobot_v1_sensitivity:
     description: >-
@@ -490,9 +487,8 @@ experiments:
         problems: [default, bins5]
         stack: true
       quick: {trials: 3, chunk: 3, trial: [task.episodes=4], problems: [default, bins5], stack: true}
-      # 26 trials (the power calculation) x 150 episodes, its tuning's length; stacked as
-      # swing_robustness (2.1 x less CPU here, idle finished trials included)
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=150], stack: true}
+      # 26 trials (the power calculation) x 150 episodes, its tuning's length
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=150]}
 
   cartpole:
     description: >-
@@ -517,8 +513,7 @@ experiments:
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=4], stack: true}
-      # stacked as the main experiment (1.9 x less CPU on this task; docs/performance.md)
-      paper: {trials: 50, chunk: 50, trial: [task.episodes=60], stack: true}
+      paper: {trials: 50, chunk: 50, trial: [task.episodes=60]}
 
   cartpole_sensitivity:
     description: >-
@@ -638,9 +633,8 @@ experiments:
         stack: true
       quick:
         {trials: 3, chunk: 3, trial: [task.episodes=3], problems: [default, no_velocity_sign], stack: true}
-      # 26 trials (the power calculation) x 40 episodes, its tuning's length; stacked as
-      # swing_robustness (1.9 x less CPU here)
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=40], stack: true}
+      # 26 trials (the power calculation) x 40 episodes, its tuning's length
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=40]}
 
 # The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.  A claim with
