@@ -124,8 +124,8 @@ experiments:
       # and the tuned conditions (the same numbers as eight, six fewer start-ups)
       quick: {trials: 8, chunk: 8, trial: [task.episodes=10], stack: true}
       # 50 trials, not the paper's 100: the paper-scale DAG's budget (docs/performance.md);
-      # one job per condition: a stack of 200 trials in one engine cost 1.36 x the CPU per
-      # trial-step of 50 (docs/performance.md, "Stacked conditions at paper scale")
+      # one job per condition: a stack of 200 trials in one engine saved nothing over jobs
+      # of 50 (docs/performance.md, "Stacked conditions at paper scale")
       paper: {trials: 50, chunk: 50}
 
   swing_tuning:
@@ -240,7 +240,7 @@ experiments:
         problems: [default, no_velocity_sign]
       # 26 trials (the power calculation above) x 20 episodes (+1 greedy) on six domains
       # (hands_state runs at no scale: add it here): 54 specifications x 26 paired trials;
-      # a job per condition (a stack of 234 trials cost more per trial-step than 26 alone,
+      # a job per condition (a stack of 234 trials saved little per trial-step,
       # docs/performance.md)
       paper:
         trials: 26
