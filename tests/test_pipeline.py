@@ -141,7 +141,11 @@ def test_report_judges_claim_4_on_each_of_its_three_tasks(smoke_run):
     sweeps (analysis task_sensitivity on the standard tasks), one line over the three."""
     html = (smoke_run / "paper/build/report.html").read_text()
     family = html.split('<a href="#claim-ls_q_needs_no_tuning">4.</a>', 1)[1].split("</tbody>")[0]
-    tally = r'<span class="tally">(Holds on \d of 3 tasks|Judged on none of its 3)'
+    # a task whose sweeps' baseline does not learn is counted apart (not testable)
+    tally = (
+        r'<span class="tally">(Holds on \d of 3 tasks|Holds on \d of the [12] learnable tasks?'
+        r".*not testable on [12]|Judged on none of its 3)"
+    )
     assert re.search(tally, family)
     for claim_id, task in (
         ("ls_q_needs_no_tuning", "giant swing"),
