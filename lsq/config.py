@@ -30,6 +30,7 @@ SCHEMA_MODULES = (
     "lsq.acrobot.config",
     "lsq.cartpole.config",
     "lsq.acrobot_v1.config",
+    "lsq.gym_task.config",
     "lsq.td.config",
 )
 
@@ -40,6 +41,7 @@ AGENT_FAMILIES = {
     "acrobot": "lsq.td.config",
     "cartpole": "lsq.td.config",
     "acrobot_v1": "lsq.td.config",
+    "gymnasium": "lsq.td.config",
 }
 
 

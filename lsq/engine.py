@@ -68,6 +68,7 @@ DOMAINS = {
     "acrobot": "lsq.acrobot.engine",
     "cartpole": "lsq.cartpole.engine",
     "acrobot_v1": "lsq.acrobot_v1.engine",
+    "gymnasium": "lsq.gym_task.engine",
 }
 
 

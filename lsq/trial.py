@@ -34,6 +34,7 @@ SIMULATORS = {
     "acrobot": "lsq.td.learn",
     "cartpole": "lsq.td.learn",
     "acrobot_v1": "lsq.td.learn",
+    "gymnasium": "lsq.td.learn",
 }
 # The tasks whose simulator takes MuJoCo's thread count.
 THREADED = ("giant_swing", "acrobot", "cartpole")

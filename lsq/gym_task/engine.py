@@ -1,0 +1,258 @@
+"""A gymnasium task's lockstep domain and engine: gymnasium's own vector env, the loop's resets.
+
+``LockstepEngine(cfg, n_trials, threads=1)`` keeps the loop's engine contract
+(``lsq.engine``; ``lsq.td.learn`` drives it) over ``gymnasium.make_vec(task.id,
+n_trials)``: ``reset``, ``reset_trials`` (only the masked trials, each from its own seed),
+``step`` and ``outcome`` (``terminal``: the environment's ``terminated``).  The loop, not
+gymnasium, decides when a trial resets, so the vector env runs with autoreset
+``DISABLED`` and resets through ``reset(seed=[...], options={"reset_mask": mask})``.
+
+Which vector env (``task.vectorization``): ``auto`` takes the environment's native
+vector env (``vector_entry_point``) only where it can be built with autoreset
+``DISABLED`` (so each env resets alone, from its own seed), else ``SyncVectorEnv``, the
+single environments of ``gymnasium.make`` stepped in turn.  CartPole-v1's native
+``CartPoleVectorEnv`` cannot: it autoresets on the next step (``NEXT_STEP`` only), and its
+``reset`` restarts every env from one shared stream, so a trial could neither keep its
+own stream nor reset when the loop's episode ends; ``auto`` takes ``SyncVectorEnv`` for
+it.  (It also differs from the single env in the last bit: numpy's vectorised sine and
+cosine on arrays are not the C library's on scalars; a step agrees within 1e-12 from the
+same state, ``tests/test_gym_task.py``.)
+
+``GymDomain`` says what the loop needs to know: the declared reward bounds, the success
+condition as the target (``at_target``: ``terminated``, or with ``task.success:
+time_limit`` the step limit reached without terminating; a success is one such step),
+the loop detector's options, the episode table's columns, and the start:
+``draw_initial(rngs)`` draws each trial's reset seed from its own Generator (its INITIAL
+stream, ``lsq.seeding``), so its starts are gymnasium's own ``reset(seed=...)``;
+``initial=None`` resets from ``task.evaluation_seed`` (the greedy evaluations' start).
+
+Equivalence: a trial's observations, rewards, ``terminated`` and ``truncated`` are
+bitwise those of a plain loop over ``gymnasium.make(task.id)`` reset with the same seeds
+and given the same actions (``tests/test_gym_task.py``): SyncVectorEnv steps exactly
+such environments, one per trial, so a trial depends neither on the others nor on the
+chunk size.  ``threads`` is accepted for the contract and unused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome
+from lsq.gym_task.config import GymTaskConfig
+from lsq.gym_task.discretise import Discretiser, n_states
+from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
+from lsq.validation import ConfigError
+
+SEED_RANGE = 2**63  # reset seeds drawn from [0, 2^63): any int gymnasium's np_random takes
+
+
+class GymDomain:
+    """A gymnasium task for the loop: reward bounds, target, metrics' options and columns,
+    start."""
+
+    has_target = True
+    terminates = True
+    dropped_columns = GOAL_DROPPED_COLUMNS
+    greedy_columns = {**GOAL_GREEDY_COLUMNS, "greedy_steps": "steps"}
+
+    def __init__(self, cfg: GymTaskConfig, n_trials: int):
+        self.cfg = cfg
+        self.n_trials = n_trials
+        self.n_states = n_states(cfg)
+        self.reward_bounds = (cfg.reward_low, cfg.reward_high)
+        self.discretise = Discretiser(cfg)
+
+    def metric_options(self) -> dict:
+        """Return the EpisodeAccumulator options: the loop detector's window and period,
+        and the success run (one step)."""
+        return {
+            "window": self.cfg.loop_window,
+            "max_period": self.cfg.loop_max_period,
+            "success_steps": self.cfg.success_steps,
+        }
+
+    def draw_initial(self, rngs) -> np.ndarray:
+        """Return the reset seeds [k] (int64) of the trials whose Generators ``rngs`` are
+        given, one draw from each."""
+        return np.array([rng.integers(SEED_RANGE) for rng in rngs], dtype=np.int64)
+
+
+def make_vector_env(cfg: GymTaskConfig, n_trials: int):
+    """Return ``gymnasium.make_vec(cfg.id, n_trials)`` with autoreset DISABLED: the native
+    vector env where ``cfg.vectorization`` allows and it supports that, else the
+    synchronous one (module docstring)."""
+    import gymnasium
+    from gymnasium.vector import AutoresetMode
+
+    disabled = {"autoreset_mode": AutoresetMode.DISABLED}
+    if cfg.vectorization != "sync" and gymnasium.spec(cfg.id).vector_entry_point is not None:
+        try:  # a native vector env takes its options as the constructor's kwargs
+            env = gymnasium.make_vec(
+                cfg.id, n_trials, vectorization_mode="vector_entry_point", **disabled
+            )
+        except (TypeError, gymnasium.error.Error):  # it takes no autoreset mode
+            env = None
+        if env is not None and env.metadata.get("autoreset_mode") == AutoresetMode.DISABLED:
+            return env
+        if env is not None:
+            env.close()
+    if cfg.vectorization == "vector_entry_point":
+        raise ConfigError(
+            f"task.vectorization='vector_entry_point': {cfg.id} has no native vector env "
+            "that leaves resets to the loop (autoreset DISABLED); use auto or sync"
+        )
+    return gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="sync", vector_kwargs=disabled)
+
+
+class LockstepEngine:
+    """Steps ``n_trials`` trials of a gymnasium environment in lockstep (module docstring).
+
+    ``state`` is the [n_trials, dim] array of every trial's last observation (as
+    gymnasium returned it); ``terminated`` and ``truncated`` its last step's flags;
+    ``steps`` counts each trial's steps since its reset.
+    """
+
+    def __init__(self, cfg: GymTaskConfig, n_trials: int, *, threads: int = 1):
+        if n_trials < 1 or threads < 1:
+            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
+        self.cfg = cfg
+        self.domain = GymDomain(cfg, n_trials)
+        self.n_trials = n_trials
+        self.threads = threads
+        self.n_states = self.domain.n_states
+        self.control_period = cfg.control_period
+        self._values = cfg.action_values
+        self.env = make_vector_env(cfg, n_trials)
+        space = self.env.single_action_space
+        if self._values is None:
+            self.n_actions = int(space.n)
+            self._start = int(space.start)
+        else:
+            self.n_actions = len(self._values)
+        self.state = np.zeros((n_trials, *self.env.single_observation_space.shape))
+        self.terminated = np.zeros(n_trials, dtype=bool)
+        self.truncated = np.zeros(n_trials, dtype=bool)
+        self._open = np.zeros(n_trials, dtype=bool)  # reset and not ended since
+        self.steps = np.zeros(n_trials, dtype=np.int64)
+        self.outcome = StepOutcome(
+            states=np.zeros(n_trials, dtype=np.int64),
+            rewards=np.zeros(n_trials),
+            angle=np.zeros(n_trials),
+            velocity=np.zeros(n_trials),
+            at_target=np.zeros(n_trials, dtype=bool),
+            terminal=np.zeros(n_trials, dtype=bool),
+        )
+
+    def close(self) -> None:
+        """Close the vector env."""
+        self.env.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def physics_state(self) -> np.ndarray:
+        """Return a copy of every trial's last observation [n_trials, dim]."""
+        return self.state.copy()
+
+    def reset(self, initial=None) -> np.ndarray:
+        """Reset every trial from ``initial`` (seeds [n_trials]; None: the evaluation
+        seed); return the discrete states."""
+        self.reset_trials(np.ones(self.n_trials, dtype=bool), initial)
+        return self.outcome.states.copy()
+
+    def reset_trials(self, mask, initial=None) -> None:
+        """Reset the trials where ``mask`` [n_trials] is True, each from its seed in
+        ``initial`` [k] (k = mask.sum(), in order; None: ``task.evaluation_seed``), and
+        refill their rows of ``outcome`` (reward 0, terminal False); the others are
+        untouched."""
+        mask = np.asarray(mask, dtype=bool)
+        if mask.shape != (self.n_trials,):
+            raise ValueError(f"mask has shape {mask.shape}, need ({self.n_trials},)")
+        rows = np.flatnonzero(mask)
+        if initial is None:
+            initial = np.full(len(rows), self.cfg.evaluation_seed)
+        initial = np.asarray(initial)
+        if initial.shape != (len(rows),):
+            raise ValueError(f"initial has shape {initial.shape}, need ({len(rows)},)")
+        self._reset_rows(mask, [int(s) for s in initial])
+        out = self.outcome
+        out.rewards[rows] = 0.0
+        out.terminal[rows] = False
+        out.at_target[rows] = False
+        self.terminated[rows] = self.truncated[rows] = False
+        self.steps[rows] = 0
+        self._open[rows] = True
+        self._observe(rows)
+
+    def _reset_rows(self, mask: np.ndarray, seeds: list[int]) -> None:
+        """Reset the envs of ``mask`` from ``seeds`` through the vector env's own reset."""
+        full: list[int | None] = [None] * self.n_trials
+        for row, seed in zip(np.flatnonzero(mask), seeds, strict=True):
+            full[row] = seed
+        if mask.all():
+            observation, _ = self.env.reset(seed=full)
+        else:
+            observation, _ = self.env.reset(seed=full, options={"reset_mask": mask})
+        self.state[mask] = np.asarray(observation)[mask]
+
+    def step(self, actions: np.ndarray) -> StepOutcome:
+        """Apply each trial's discrete action (int [n_trials]) for one environment step;
+        return the outcome (arrays overwritten by the next call: copy what you keep).
+
+        A trial stepped after its episode ended without a reset (the loop steps its
+        finished trials so, and ignores them) is first reset from the evaluation seed:
+        gymnasium steps no ended episode."""
+        actions = np.asarray(actions)
+        if not self._open.all():
+            closed = ~self._open
+            self._reset_rows(closed, [self.cfg.evaluation_seed] * int(closed.sum()))
+            self.steps[closed] = 0
+            self._open[closed] = True
+        if self._values is None:
+            env_actions = actions.astype(np.int64) + self._start
+        else:
+            env_actions = self._values[actions]
+        observation, reward, terminated, truncated, _ = self.env.step(env_actions)
+        self.state[...] = observation
+        self.steps += 1
+        np.copyto(self.terminated, terminated)
+        np.copyto(self.truncated, truncated)
+        self._open &= ~(self.terminated | self.truncated)
+        out = self.outcome
+        np.copyto(out.rewards, reward)
+        np.copyto(out.terminal, self.terminated)
+        self._check()
+        if self.cfg.success == "terminated":
+            np.copyto(out.at_target, self.terminated)
+        else:
+            np.copyto(out.at_target, ~self.terminated & (self.steps >= self.cfg.episode_steps))
+        self._observe(slice(None))
+        return out
+
+    def _observe(self, rows) -> None:
+        """Fill the discrete state and the metrics' angle of ``rows`` from ``state``."""
+        out = self.outcome
+        out.states[rows] = self.domain.discretise(self.state[rows])
+        if self.cfg.angle_index is not None:
+            out.angle[rows] = self.state[rows, self.cfg.angle_index]
+
+    def _check(self) -> None:
+        """Refuse an observation that is not finite (or huge), and a reward outside the
+        declared bounds (the agents' normalisation would be wrong)."""
+        ok = np.isfinite(self.state).all(axis=1) & (np.abs(self.state).max(axis=1) < MAX_ABS_STATE)
+        if not ok.all():
+            trial = int(np.flatnonzero(~ok)[0])
+            detail = f"(observation {self.state[trial].tolist()})"
+            raise SimulationDiverged(trial, int(self.steps[trial]), detail)
+        rewards = self.outcome.rewards
+        outside = (rewards < self.cfg.reward_low) | (rewards > self.cfg.reward_high)
+        if outside.any():
+            trial = int(np.flatnonzero(outside)[0])
+            raise ConfigError(
+                f"task.reward_bounds={[self.cfg.reward_low, self.cfg.reward_high]}: "
+                f"{self.cfg.id} returned reward {rewards[trial]!r} outside them (trial "
+                f"{trial}, step {int(self.steps[trial])}); declare bounds that hold it"
+            )

@@ -1,0 +1,295 @@
+"""task=gymnasium: any registered gymnasium environment, stepped in lockstep through its
+vector API, bitwise a plain loop over ``gymnasium.make(id)``; bad declarations refused
+naming the key (docs/gymnasium.md)."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+import pytest
+
+from lsq import config as lsq_config
+from lsq import seeding
+from lsq.engine import open_engine
+from lsq.gym_task.config import GymTaskConfig, ObservationVariable
+from lsq.gym_task.discretise import Discretiser, bin_of
+from lsq.gym_task.engine import LockstepEngine
+from lsq.td import learn
+from lsq.validation import ConfigError
+
+PENDULUM = {
+    "id": "Pendulum-v1",
+    "actions": [-2.0, 0.0, 2.0],
+    "observation": {"0": {"bins": 4}, "1": {"bins": 4}, "2": {"bins": 5}},
+    "reward_bounds": [-16.3, 0.0],
+}
+
+
+def cartpole(**changes) -> GymTaskConfig:
+    """The worked example's task config (config/hydra/task/gym_cartpole.yaml)."""
+    cfg = lsq_config.compose(["task=gym_cartpole", "agent=ls_q"])
+    task = lsq_config.to_trial(cfg).task
+    if not changes:
+        return task
+    fields = {k: getattr(task, k) for k in GymTaskConfig.__dataclass_fields__}
+    return GymTaskConfig(**{**fields, **changes})
+
+
+def policy(trial: int, rng: np.random.Generator, observation: np.ndarray) -> int:
+    """Random actions for even trials, a balancing rule for odd ones (long episodes, some
+    reaching the step limit)."""
+    if trial % 2 == 0:
+        return int(rng.integers(2))
+    return int(observation[2] + 0.5 * observation[3] > 0)
+
+
+def run_engine(task, seeds, episodes: int, rule):
+    """Run the engine as the loop does (each trial resetting on its own); return per trial
+    its episodes' (reset seed, observations, rewards, terminated, truncated, actions)."""
+    n = len(seeds)
+    initial_rngs = [seeding.stream(s, seeding.INITIAL) for s in seeds]
+    action_rngs = [seeding.stream(s, seeding.TASK) for s in seeds]
+    engine = LockstepEngine(task, n)
+    domain = engine.domain
+    records = [[] for _ in range(n)]
+    done_episodes = np.zeros(n, dtype=np.int64)
+
+    def start(mask):
+        rows = np.flatnonzero(mask)
+        reset_seeds = domain.draw_initial([initial_rngs[i] for i in rows])
+        if mask.all():
+            engine.reset(reset_seeds)
+        else:
+            engine.reset_trials(mask, reset_seeds)
+        for i, seed in zip(rows, reset_seeds, strict=True):
+            records[i].append(
+                {"seed": int(seed), "obs": [engine.state[i].copy()], "rewards": [],
+                 "terminated": [], "truncated": [], "actions": []}
+            )  # fmt: skip
+
+    with engine:
+        start(np.ones(n, dtype=bool))
+        while (done_episodes < episodes).any():
+            actions = np.array([rule(i, action_rngs[i], engine.state[i]) for i in range(n)])
+            outcome = engine.step(actions)
+            ended = np.zeros(n, dtype=bool)
+            for i in range(n):
+                if done_episodes[i] >= episodes:
+                    continue
+                record = records[i][-1]
+                record["actions"].append(int(actions[i]))
+                record["obs"].append(engine.state[i].copy())
+                record["rewards"].append(float(outcome.rewards[i]))
+                record["terminated"].append(bool(engine.terminated[i]))
+                record["truncated"].append(bool(engine.truncated[i]))
+                if outcome.terminal[i] or engine.steps[i] == task.episode_steps:
+                    done_episodes[i] += 1
+                    ended[i] = done_episodes[i] < episodes
+            if ended.any():
+                start(ended)
+    return records
+
+
+def plain_loop(env_id: str, record: dict, action_values=None) -> dict:
+    """Replay one episode on ``gymnasium.make(env_id)``: reset with its seed, its actions."""
+    env = gymnasium.make(env_id)
+    obs, _ = env.reset(seed=record["seed"])
+    out = {"obs": [obs], "rewards": [], "terminated": [], "truncated": []}
+    for action in record["actions"]:
+        act = action if action_values is None else action_values[action]
+        obs, reward, terminated, truncated, _ = env.step(act)
+        out["obs"].append(obs)
+        out["rewards"].append(float(reward))
+        out["terminated"].append(bool(terminated))
+        out["truncated"].append(bool(truncated))
+    env.close()
+    return out
+
+
+@pytest.mark.parametrize("seed", [3, 20130601])
+def test_cartpole_trials_equal_a_plain_gymnasium_loop_bit_for_bit(seed):
+    task = cartpole()
+    seeds = seeding.trial_seeds(seed, 0, 4)
+    records = run_engine(task, seeds, 2, policy)
+    endings = set()
+    for trial in records:
+        for record in trial:
+            plain = plain_loop("CartPole-v1", record)
+            assert np.array_equal(np.array(record["obs"]), np.array(plain["obs"]))
+            for key in ("rewards", "terminated", "truncated"):
+                assert record[key] == plain[key], key
+            endings.add("terminated" if record["terminated"][-1] else "limit")
+    assert endings == {"terminated", "limit"}  # both ways an episode ends were tested
+
+
+def test_box_actions_pendulum_equal_a_plain_loop_bit_for_bit():
+    task = GymTaskConfig(**PENDULUM, episode_steps=60)
+    seeds = seeding.trial_seeds(5, 0, 3)
+    records = run_engine(task, seeds, 2, lambda i, rng, obs: int(rng.integers(3)))
+    for trial in records:
+        for record in trial:
+            plain = plain_loop("Pendulum-v1", record, task.action_values)
+            assert np.array_equal(np.array(record["obs"]), np.array(plain["obs"]))
+            assert record["rewards"] == plain["rewards"]
+
+
+def test_a_trial_does_not_depend_on_the_chunk():
+    task = cartpole()
+    agent = lsq_config.to_trial(lsq_config.compose(["task=gym_cartpole", "agent=q_egreedy"])).agent
+    task.episodes = 4
+    seeds = seeding.trial_seeds(11, 0, 3)
+    together = learn.run_chunk(task, agent, seeds, [0, 1, 2])
+    alone = learn.run_chunk(task, agent, seeds[1:2], [1])
+    mine = together[together["trial"] == 1].reset_index(drop=True)
+    assert mine.equals(alone)
+
+
+def test_reset_trials_resets_only_the_masked_rows_from_their_seeds():
+    task = cartpole()
+    with LockstepEngine(task, 3) as engine:
+        engine.reset(np.array([1, 2, 3]))
+        engine.step(np.array([0, 1, 0]))
+        before = engine.state.copy()
+        engine.reset_trials(np.array([False, True, False]), np.array([42]))
+        fresh, _ = gymnasium.make("CartPole-v1").reset(seed=42)
+        assert np.array_equal(engine.state[1], fresh)
+        assert np.array_equal(engine.state[[0, 2]], before[[0, 2]])
+        assert engine.steps.tolist() == [1, 0, 1]
+
+
+def test_native_vector_env_leaves_resets_to_the_loop_or_sync_is_used():
+    from gymnasium.envs.classic_control.cartpole import CartPoleEnv, CartPoleVectorEnv
+    from gymnasium.vector import SyncVectorEnv
+
+    # CartPoleVectorEnv autoresets on the next step only: auto takes SyncVectorEnv
+    with LockstepEngine(cartpole(), 2) as engine:
+        assert isinstance(engine.env, SyncVectorEnv)
+    with pytest.raises(ConfigError, match="task.vectorization"):
+        LockstepEngine(cartpole(vectorization="vector_entry_point"), 2)
+    # its step agrees with the single env's within 1e-12 from the same state (numpy's
+    # sine on arrays need not be the C library's on scalars)
+    rng = np.random.default_rng(0)
+    states = rng.uniform(-0.2, 0.2, size=(4, 200))
+    actions = rng.integers(2, size=200)
+    vector = CartPoleVectorEnv(num_envs=200)
+    vector.reset(seed=0)
+    vector.state = states.copy()
+    vector.step(actions)
+    single = CartPoleEnv()
+    single.reset(seed=0)
+    for i in range(200):
+        single.state = states[:, i].copy()
+        single.step(int(actions[i]))
+        assert np.allclose(single.state, vector.state[:, i], rtol=0, atol=1e-12)
+
+
+def test_bsa_boxes_are_162_with_their_boundaries():
+    task = cartpole()
+    discretise = Discretiser(task)
+    assert engine_states(task) == 162
+    theta = task.variables[2]
+    degrees = np.radians([-7, -6, -3, -1, -0.5, 0, 0.5, 1, 3, 6, 7])
+    assert bin_of(theta, degrees).tolist() == [0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5]
+    assert bin_of(task.variables[0], np.array([-1.0, -0.8, 0.0, 0.8, 2.0])).tolist() == [
+        0, 1, 1, 2, 2,
+    ]  # fmt: skip
+    assert discretise(np.array([2.0, 1.0, 0.2, 1.0])) == 161
+    assert discretise(np.array([-2.0, -1.0, -0.2, -1.0])) == 0
+
+
+def engine_states(task) -> int:
+    with open_engine(task, 1) as engine:
+        return engine.n_states
+
+
+def test_uniform_bins_take_finite_bounds_from_the_space_and_clip():
+    task = GymTaskConfig(**PENDULUM)
+    first = task.variables[0]
+    assert (first["low"], first["high"], first["bins"]) == (-1.0, 1.0, 4)
+    assert bin_of(first, np.array([-2.0, -1.0, -0.5, 0.0, 0.99, 1.0, 3.0])).tolist() == [
+        0, 0, 1, 2, 3, 3, 3,
+    ]  # fmt: skip
+
+
+def test_rewards_outside_the_declared_bounds_are_refused_naming_the_key():
+    task = GymTaskConfig(**{**PENDULUM, "reward_bounds": [-1e-6, 0.0]})
+    with LockstepEngine(task, 1) as engine, pytest.raises(ConfigError, match="task.reward_bounds"):
+        engine.reset(np.array([0]))
+        for _ in range(5):
+            engine.step(np.array([0]))
+
+
+# task=gymnasium as a researcher writes it: an id, the state, the reward bounds
+LINES = ["task=gymnasium", "agent=ls_q", "task.reward_bounds=[0.0,1.0]"]
+STATE = "task.observation={0: {bins: 3}, 2: {bins: 6}}"
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ([STATE, "task.id=NoSuchEnv-v0"], "task.id='NoSuchEnv-v0' is not a registered"),
+        (["task.id=Pendulum-v1", "task.observation={0: {bins: 3}}", "task.reward_bounds=[-17,0]"],
+         "task.actions: the action space .* is continuous"),
+        (["task.observation={speed: {bins: 3}}"], "task.observation.speed='speed' is not an"),
+        (["task.observation={1: {bins: 3}}"], "task.observation.1.low: the observation space's"),
+        (["task.observation={0: {bins: 1}}"], r"task.observation.0.bins=1 is out of range"),
+        (["task.observation={0: {bins: 3, low: 1, high: -1}}"], "task.observation.0.low=1.0 must"),
+        ([STATE, "task.reward_bounds=[1.0,0.0]"], "task.reward_bounds"),
+        ([STATE, "task.success=goal"], "task.success"),
+        ([STATE, "task.episode_steps=501"], "task.episode_steps=501"),
+        ([], "task.observation is empty"),
+    ],
+)  # fmt: skip
+def test_bad_declarations_are_refused_naming_the_key(overrides, message):
+    cfg = lsq_config.compose([*LINES, *overrides])
+    with pytest.raises(ConfigError, match=message):
+        lsq_config.to_trial(cfg)
+
+
+def test_the_one_line_task_composes():
+    trial = lsq_config.to_trial(lsq_config.compose([*LINES, STATE]))
+    assert trial.task.id == "CartPole-v1" and trial.task.episode_steps == 500
+    assert [v["bins"] for v in trial.task.variables] == [3, 6]
+
+
+@pytest.mark.parametrize(
+    ("observation", "message"),
+    [
+        ({"1": {"bins": 3}}, r"task.observation.1.low: the observation space's bound is -inf"),
+        ({"0": {"bins": 1}}, r"task.observation.0.bins=1 is out of range"),
+        ({"0": {"bins": 3, "low": 1.0, "high": 1.0}}, r"task.observation.0.low=1.0 must be below"),
+        ({"7": {"bins": 3}}, r"task.observation.7='7' is not an observation variable"),
+        ({"2": {"edges": [0.1, 0.0]}}, r"task.observation.2.edges"),
+        ({}, "task.observation is empty"),
+    ],
+)
+def test_bad_observation_variables_are_refused_naming_them(observation, message):
+    with pytest.raises(ConfigError, match=message):
+        GymTaskConfig(observation=observation, reward_bounds=[0.0, 1.0])
+
+
+def test_continuous_actions_without_values_and_bad_reward_bounds_are_refused():
+    with pytest.raises(ConfigError, match="task.actions: the action space .* is continuous"):
+        GymTaskConfig(**{**PENDULUM, "actions": None})
+    with pytest.raises(ConfigError, match="task.actions is for a continuous"):
+        GymTaskConfig(observation={"0": ObservationVariable(bins=2, low=-1, high=1)},
+                      reward_bounds=[0, 1], actions=[0.0])  # fmt: skip
+    for bounds in ([0.0, 0.0], [1.0, 0.0], None):
+        with pytest.raises(ConfigError, match="task.reward_bounds"):
+            GymTaskConfig(
+                observation={"0": {"bins": 2, "low": -1, "high": 1}}, reward_bounds=bounds
+            )
+
+
+def test_the_task_yaml_lists_every_field_and_the_domain_is_registered():
+    import yaml
+
+    from lsq.config import AGENT_FAMILIES, CONFIG_DIR, SCHEMA_MODULES
+    from lsq.engine import DOMAINS
+    from lsq.trial import SIMULATORS
+
+    listed = yaml.safe_load((CONFIG_DIR / "task" / "gymnasium.yaml").read_text())
+    assert set(listed) - {"defaults"} == set(GymTaskConfig.__dataclass_fields__)
+    assert DOMAINS["gymnasium"] == "lsq.gym_task.engine"
+    assert "lsq.gym_task.config" in SCHEMA_MODULES
+    assert AGENT_FAMILIES["gymnasium"] == SIMULATORS["gymnasium"].replace("learn", "config")
