@@ -642,6 +642,29 @@ experiments:
       # swing_robustness (1.9 x less CPU here)
       paper: {trials: 26, chunk: 26, trial: [task.episodes=40], stack: true}
 
+  gym_cartpole:
+    description: >-
+      Any gymnasium environment by config (task=gymnasium), worked on gymnasium's
+      CartPole-v1 (Barto, Sutton and Anderson 1983's cart-pole: +1 per 0.02-s step until
+      the pole falls past 12 degrees or the cart leaves the track, at most 500 steps, a
+      random start near upright in every episode) on their 162 boxes; the main
+      experiment's agents at their defaults; success is balancing to the step limit
+      (docs/gymnasium.md).  No claim reads it.
+    analysis: gymnasium
+    seed: 20130601
+    target: ls_q
+    trial: [task=gym_cartpole, task.greedy_evaluations=2]
+    conditions:
+      q_egreedy: [agent=q_egreedy]
+      q_softmax: [agent=q_softmax]
+      ls_q: [agent=ls_q]
+      ucb_q: [agent=ucb_q]
+    scales:
+      smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100], stack: true}
+      quick: {trials: 4, chunk: 4, trial: [task.episodes=10], stack: true}
+      # 20 trials x 100 episodes, stacked: one job (docs/gymnasium.md gives its cost)
+      paper: {trials: 20, chunk: 20, trial: [task.episodes=100], stack: true}
+
 # The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.  A claim with
 # `family: <claim>` is that claim on another task (the same judge; `task` names the task);

@@ -590,6 +590,12 @@ def acrobot_v1_figures(table, stats, outdir: Path, extra: dict) -> None:
     goal_task_figures(table, stats, outdir, extra, learning_metric="steps")
 
 
+def gymnasium_figures(table, stats, outdir: Path, extra: dict) -> None:
+    """Write a gymnasium task's figures (task=gymnasium): Acrobot-v1's, the learning curve
+    in steps per episode (``goal_task_figures``)."""
+    goal_task_figures(table, stats, outdir, extra, learning_metric="steps")
+
+
 def sensitivity_heatmaps(final: pd.DataFrame, settings: pd.DataFrame, metric: str) -> plt.Figure:
     """Return per condition a heatmap (two swept keys) or a curve (one) of ``metric``."""
     data = final[final["metric"] == metric].join(settings, on="problem")
@@ -1025,6 +1031,7 @@ def expected_figures(analysis: str, conditions: list[str]) -> list[str]:
         "acrobot": ("learning_curve", "first_success", "stagnant_loops"),
         "acrobot_v1": ("learning_curve", "first_success", "stagnant_loops"),
         "cartpole": ("learning_curve", "first_success", "stagnant_loops"),
+        "gymnasium": ("learning_curve", "first_success", "stagnant_loops"),
     }
     names = [f"{name}.png" for name in fixed.get(analysis, ())]
     for pattern in per_condition.get(analysis, ()):
@@ -1044,6 +1051,7 @@ FIGURES: dict[str, Callable[[pd.DataFrame, dict[str, pd.DataFrame], Path, dict],
     "acrobot": acrobot_figures,
     "acrobot_v1": acrobot_v1_figures,
     "cartpole": acrobot_figures,
+    "gymnasium": gymnasium_figures,
     "task_tuning": swing_tuning_figures,
     "task_sensitivity": swing_sensitivity_figures,
 }

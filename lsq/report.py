@@ -43,6 +43,8 @@ from lsq.tuning import read_selection
 CAPTIONS = Path(__file__).resolve().parent.parent / "workflow" / "report" / "figures.rst"
 CSS_PX_PER_INCH = 96
 LONG_TABLE = 8  # evidence tables longer than this many rows start collapsed
+# The analyses whose report section gives the levelling of the conditions (claims.levelling).
+LEVELLED = ("swing", "swing_sensitivity", "acrobot", "acrobot_v1", "cartpole", "gymnasium")
 # judge -> (analysis, figure) of the figures that decide it, in the order shown.
 DECIDING = {
     "bandit_target_vs_baseline": (("bandit_grid", "grid_heatmap"), ("bandit", "regret_log")),
@@ -640,9 +642,7 @@ def build(args: argparse.Namespace) -> str:
                 "calibration_tuning": plan.calibration_tuning(name),
                 "final": compact_final(stats["final"]),
                 "final_rows": len(stats["final"]),
-                "levelling": claims.levelling(stats["final"])
-                if analysis in ("swing", "swing_sensitivity", "acrobot", "acrobot_v1", "cartpole")
-                else "",
+                "levelling": claims.levelling(stats["final"]) if analysis in LEVELLED else "",
                 "tests": compact_tests(stats["tests"]) if not stats["tests"].empty else "",
                 "tests_rows": len(stats["tests"]),
             }

@@ -299,6 +299,16 @@ ANALYSES = {
         "problem",
         sparse_curves=("greedy_stagnant", "greedy_success"),
     ),
+    # any gymnasium environment (task=gymnasium, lsq.gym_task): Acrobot-v1's pattern, the
+    # learning curve in steps per episode (an episode's length is the task's measure of it)
+    "gymnasium": Analysis(
+        "episode",
+        ("steps", "reward", "success", "stagnant", "q_change"),
+        EPISODIC_SUMMARIES,
+        False,
+        "problem",
+        sparse_curves=("greedy_stagnant", "greedy_success"),
+    ),
     "cartpole": Analysis(
         "episode",
         ("reward", "success", "stagnant", "q_change"),

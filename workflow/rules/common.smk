@@ -42,6 +42,7 @@ PRIORITY = {
     "cartpole_robustness": 1,
     "acrobot_v1": 1,
     "cartpole": 1,
+    "gymnasium": 1,
 }
 
 

@@ -95,7 +95,7 @@ properties:
         analysis:
           enum: [bandit, bandit_grid, swing, swing_sensitivity, swing_tuning, swing_robustness, acrobot,
             acrobot_v1, cartpole, task_tuning, task_sensitivity, acrobot_v1_robustness,
-            cartpole_robustness]
+            cartpole_robustness, gymnasium]
         seed: {type: integer, minimum: 0}
         target:
           description: the condition (or conditions) compared against every other one
