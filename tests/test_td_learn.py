@@ -11,6 +11,7 @@ from scipy import stats
 
 from lsq.acrobot_v1.config import AcrobotV1TaskConfig
 from lsq.cartpole.config import CartpoleTaskConfig
+from lsq.gym_task.config import GymTaskConfig
 from lsq.seeding import trial_seeds
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import LockstepEngine, SimulationDiverged
@@ -95,6 +96,14 @@ STACKED_TASKS = {
     "cartpole": CartpoleTaskConfig(episode_steps=40, episodes=3, greedy_evaluations=1),
     # Episodes that end at the goal (here greedy ones) while other trials go on.
     "acrobot_v1": AcrobotV1TaskConfig(episodes=1, greedy_evaluations=1),
+    # gymnasium's CartPole-v1 through its vector API: episodes that end when the pole falls
+    "gymnasium": GymTaskConfig(
+        observation={"0": {"bins": 3, "low": -2.4, "high": 2.4}, "2": {"edges": [-0.1, 0, 0.1]}},
+        reward_bounds=[0.0, 1.0],
+        episodes=2,
+        greedy_evaluations=1,
+        episode_steps=100,
+    ),  # fmt: skip
 }
 
 
