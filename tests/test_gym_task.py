@@ -157,17 +157,56 @@ def test_reset_trials_resets_only_the_masked_rows_from_their_seeds():
         assert engine.steps.tolist() == [1, 0, 1]
 
 
-def test_native_vector_env_leaves_resets_to_the_loop_or_sync_is_used():
-    from gymnasium.envs.classic_control.cartpole import CartPoleEnv, CartPoleVectorEnv
+def test_auto_takes_sync_for_cartpole_whose_native_env_autoresets():
     from gymnasium.vector import SyncVectorEnv
 
     # CartPoleVectorEnv autoresets on the next step only: auto takes SyncVectorEnv
     with LockstepEngine(cartpole(), 2) as engine:
         assert isinstance(engine.env, SyncVectorEnv)
-    with pytest.raises(ConfigError, match="task.vectorization"):
-        LockstepEngine(cartpole(vectorization="vector_entry_point"), 2)
-    # its step agrees with the single env's within 1e-12 from the same state (numpy's
-    # sine on arrays need not be the C library's on scalars)
+    with pytest.raises(ConfigError, match="task.vectorization='vector_entry_point'"):
+        LockstepEngine(GymTaskConfig(**PENDULUM, vectorization="vector_entry_point"), 2)
+
+
+def by_hand(record: dict) -> dict:
+    """Replay one episode on a CartPoleVectorEnv of one env stepped by hand: its state set
+    to the single env's seeded start, its autoreset never armed."""
+    from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
+
+    vector = CartPoleVectorEnv(num_envs=1)
+    vector.reset(seed=0)
+    single = gymnasium.make("CartPole-v1")
+    single.reset(seed=record["seed"])
+    vector.state[:, 0] = single.unwrapped.state
+    out = {"obs": [vector.state.T.astype(np.float32)[0]], "rewards": [], "terminated": [],
+           "truncated": []}  # fmt: skip
+    for action in record["actions"]:
+        vector.prev_done[...] = False
+        obs, reward, terminated, truncated, _ = vector.step(np.array([action]))
+        out["obs"].append(obs[0])
+        out["rewards"].append(float(reward[0]))
+        out["terminated"].append(bool(terminated[0]))
+        out["truncated"].append(bool(truncated[0]))
+    return out
+
+
+def test_native_cartpole_stepped_by_hand_is_bitwise_the_vector_env_and_near_the_single():
+    from gymnasium.envs.classic_control.cartpole import CartPoleEnv, CartPoleVectorEnv
+
+    task = cartpole(vectorization="vector_entry_point")
+    with LockstepEngine(task, 2) as engine:
+        assert isinstance(engine.env.unwrapped, CartPoleVectorEnv)
+    records = run_engine(task, seeding.trial_seeds(3, 0, 4), 2, policy)
+    endings = set()
+    for trial in records:
+        for record in trial:
+            reference = by_hand(record)
+            assert np.array_equal(np.array(record["obs"]), np.array(reference["obs"]))
+            for key in ("rewards", "terminated", "truncated"):
+                assert record[key] == reference[key], key
+            endings.add("terminated" if record["terminated"][-1] else "limit")
+    assert endings == {"terminated", "limit"}
+    # each native step agrees with the single env's within 1e-12 from the same state
+    # (numpy's sine on arrays need not be the C library's on scalars)
     rng = np.random.default_rng(0)
     states = rng.uniform(-0.2, 0.2, size=(4, 200))
     actions = rng.integers(2, size=200)

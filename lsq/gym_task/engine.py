@@ -14,9 +14,12 @@ single environments of ``gymnasium.make`` stepped in turn.  CartPole-v1's native
 ``CartPoleVectorEnv`` cannot: it autoresets on the next step (``NEXT_STEP`` only), and its
 ``reset`` restarts every env from one shared stream, so a trial could neither keep its
 own stream nor reset when the loop's episode ends; ``auto`` takes ``SyncVectorEnv`` for
-it.  (It also differs from the single env in the last bit: numpy's vectorised sine and
-cosine on arrays are not the C library's on scalars; a step agrees within 1e-12 from the
-same state, ``tests/test_gym_task.py``.)
+it, bitwise the single env by construction.  ``vector_entry_point`` steps it by hand
+instead (``CartPoleByHand``: a reset writes the single env's seeded start into the
+trial's column and no env is left armed for autoreset), bitwise that vector env stepped
+so; it need not equal the single env in the last bit (numpy's vectorised sine and cosine
+on arrays against the C library's on scalars; a step agrees within 1e-12 from the same
+state, ``tests/test_gym_task.py``), which is why ``auto`` does not take it.
 
 ``GymDomain`` says what the loop needs to know: the declared reward bounds, the success
 condition as the target (``at_target``: ``terminated``, or with ``task.success:
@@ -78,14 +81,18 @@ class GymDomain:
 
 
 def make_vector_env(cfg: GymTaskConfig, n_trials: int):
-    """Return ``gymnasium.make_vec(cfg.id, n_trials)`` with autoreset DISABLED: the native
-    vector env where ``cfg.vectorization`` allows and it supports that, else the
-    synchronous one (module docstring)."""
+    """Return the trials' vector env as a stepper (``reset_rows``, ``step``, ``env``).
+
+    ``auto``: the native vector env where it can be built with autoreset DISABLED, else
+    the synchronous one (with autoreset DISABLED); ``sync``: the synchronous one;
+    ``vector_entry_point``: the native one, with autoreset DISABLED or, for
+    CartPoleVectorEnv, stepped by hand (``CartPoleByHand``; module docstring)."""
     import gymnasium
     from gymnasium.vector import AutoresetMode
 
     disabled = {"autoreset_mode": AutoresetMode.DISABLED}
-    if cfg.vectorization != "sync" and gymnasium.spec(cfg.id).vector_entry_point is not None:
+    has_native = gymnasium.spec(cfg.id).vector_entry_point is not None
+    if cfg.vectorization != "sync" and has_native:
         try:  # a native vector env takes its options as the constructor's kwargs
             env = gymnasium.make_vec(
                 cfg.id, n_trials, vectorization_mode="vector_entry_point", **disabled
@@ -93,15 +100,94 @@ def make_vector_env(cfg: GymTaskConfig, n_trials: int):
         except (TypeError, gymnasium.error.Error):  # it takes no autoreset mode
             env = None
         if env is not None and env.metadata.get("autoreset_mode") == AutoresetMode.DISABLED:
-            return env
+            return MaskedResets(env)
         if env is not None:
             env.close()
     if cfg.vectorization == "vector_entry_point":
+        if has_native:
+            native = gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="vector_entry_point")
+            if CartPoleByHand.fits(native):
+                return CartPoleByHand(native, cfg.id)
+            native.close()
         raise ConfigError(
             f"task.vectorization='vector_entry_point': {cfg.id} has no native vector env "
-            "that leaves resets to the loop (autoreset DISABLED); use auto or sync"
+            "that can leave resets to the loop; use auto or sync"
         )
-    return gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="sync", vector_kwargs=disabled)
+    env = gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="sync", vector_kwargs=disabled)
+    return MaskedResets(env)
+
+
+class MaskedResets:
+    """A vector env with autoreset DISABLED: each env resets alone, from its own seed,
+    through gymnasium's ``reset(seed=[...], options={"reset_mask": mask})``."""
+
+    def __init__(self, env):
+        self.env = env
+
+    def reset_rows(self, mask: np.ndarray, seeds: list[int]) -> np.ndarray:
+        """Reset the envs of ``mask`` from ``seeds``; return every env's observation."""
+        full: list[int | None] = [None] * len(mask)
+        for row, seed in zip(np.flatnonzero(mask), seeds, strict=True):
+            full[row] = seed
+        if mask.all():
+            observation, _ = self.env.reset(seed=full)
+        else:
+            observation, _ = self.env.reset(seed=full, options={"reset_mask": mask})
+        return np.asarray(observation)
+
+    def step(self, actions):
+        """Step every env (gymnasium's ``step``)."""
+        return self.env.step(actions)
+
+    def close(self) -> None:
+        self.env.close()
+
+
+class CartPoleByHand:
+    """CartPoleVectorEnv stepped by hand (``task.vectorization: vector_entry_point``).
+
+    It autoresets on the next step only and restarts every env from one shared stream,
+    so the loop's resets are made by hand: a reset env's state is the one
+    ``gymnasium.make(id).reset(seed=...)`` draws (its float64 ``state``), written into
+    the vector env's column with its step count and done flag cleared, and no env is
+    ever left done before a step (``prev_done`` cleared), so gymnasium's autoreset never
+    fires.  The steps are the vector env's own (numpy on arrays: within 1e-12 of the
+    single env's from the same state, not necessarily bitwise)."""
+
+    def __init__(self, env, env_id: str):
+        import gymnasium
+
+        self.env = env
+        self.vector = env.unwrapped
+        self.single = gymnasium.make(env_id)
+        self.vector.reset(seed=0)  # allocates the state, steps and done arrays
+
+    @staticmethod
+    def fits(env) -> bool:
+        """Return whether ``env`` is gymnasium's CartPoleVectorEnv."""
+        from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
+
+        return isinstance(env.unwrapped, CartPoleVectorEnv)
+
+    def reset_rows(self, mask: np.ndarray, seeds: list[int]) -> np.ndarray:
+        """Put the envs of ``mask`` at the single env's seeded starts; return every env's
+        observation (float32, as the vector env returns it)."""
+        vector = self.vector
+        for row, seed in zip(np.flatnonzero(mask), seeds, strict=True):
+            self.single.reset(seed=seed)
+            vector.state[:, row] = self.single.unwrapped.state
+        vector.steps[mask] = 0
+        vector.prev_done[mask] = False
+        return vector.state.T.astype(np.float32)
+
+    def step(self, actions):
+        """Step every env, none of them autoreset."""
+        self.vector.prev_done[...] = False
+        return self.env.step(actions)
+
+    def close(self) -> None:
+        self.env.close()
+        self.single.close()
 
 
 class LockstepEngine:
@@ -122,7 +208,8 @@ class LockstepEngine:
         self.n_states = self.domain.n_states
         self.control_period = cfg.control_period
         self._values = cfg.action_values
-        self.env = make_vector_env(cfg, n_trials)
+        self._stepper = make_vector_env(cfg, n_trials)
+        self.env = self._stepper.env
         space = self.env.single_action_space
         if self._values is None:
             self.n_actions = int(space.n)
@@ -145,7 +232,7 @@ class LockstepEngine:
 
     def close(self) -> None:
         """Close the vector env."""
-        self.env.close()
+        self._stepper.close()
 
     def __enter__(self):
         return self
@@ -188,15 +275,8 @@ class LockstepEngine:
         self._observe(rows)
 
     def _reset_rows(self, mask: np.ndarray, seeds: list[int]) -> None:
-        """Reset the envs of ``mask`` from ``seeds`` through the vector env's own reset."""
-        full: list[int | None] = [None] * self.n_trials
-        for row, seed in zip(np.flatnonzero(mask), seeds, strict=True):
-            full[row] = seed
-        if mask.all():
-            observation, _ = self.env.reset(seed=full)
-        else:
-            observation, _ = self.env.reset(seed=full, options={"reset_mask": mask})
-        self.state[mask] = np.asarray(observation)[mask]
+        """Reset the envs of ``mask`` from ``seeds``, each alone (``make_vector_env``)."""
+        self.state[mask] = self._stepper.reset_rows(mask, seeds)[mask]
 
     def step(self, actions: np.ndarray) -> StepOutcome:
         """Apply each trial's discrete action (int [n_trials]) for one environment step;
@@ -215,7 +295,7 @@ class LockstepEngine:
             env_actions = actions.astype(np.int64) + self._start
         else:
             env_actions = self._values[actions]
-        observation, reward, terminated, truncated, _ = self.env.step(env_actions)
+        observation, reward, terminated, truncated, _ = self._stepper.step(env_actions)
         self.state[...] = observation
         self.steps += 1
         np.copyto(self.terminated, terminated)
