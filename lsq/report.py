@@ -721,6 +721,10 @@ def build(args: argparse.Namespace) -> str:
             "robustness": summary.family_robustness(
                 [(by_id[m]["task"], by_id[m]["robustness_counts"]) for m in members]
             ),
+            "short_robustness": summary.family_robustness(
+                [(by_id[m]["task"], by_id[m]["robustness_counts"]) for m in members],
+                short=True,
+            ),
         }
         for head, members in claims.families(claim_specs).items()
     ]

@@ -307,13 +307,13 @@ def rule_gist(rule: str) -> str:
 
 
 # The causes of a robustness study's counts (lsq.robustness.claim_counts), as the lines
-# name them after holds: (key, long phrase, short phrase).
+# name them after holds: (key, phrase).
 CAUSES = (
-    ("fails", "fails in {}", "{} fail"),
-    ("inconclusive", "inconclusive in {}", "{} inconclusive"),
-    ("reading_still", "the reading does not learn in {}", "{} the reading does not learn"),
+    ("fails", "fails in {}"),
+    ("inconclusive", "inconclusive in {}"),
+    ("reading_still", "the reading does not learn in {}"),
     # the old key of the same cause, in counts made by hand (claim 1's grid has none)
-    ("not_testable", "not testable in {} (the variant does not learn)", "{} not testable"),
+    ("not_testable", "not testable in {} (the variant does not learn)"),
 )
 
 
@@ -321,8 +321,8 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
     """Return "holds in k of n specifications, fails in m, ..." when the verdict carries the
     robustness study's counts (``verdict.robustness``: a mapping with ``holds``,
     ``specifications`` and the causes of lsq.robustness.claim_counts, or a sentence),
-    else "" (``short``: for the summary table, "k of n specifications hold, m fail, ...",
-    causes at 0 left out).  Negative controls (no tuned baseline learns) are named apart:
+    else "" (``short``: for the summary table, "k/n hold, m fail" of the specifications, the
+    fails left out at 0).  Negative controls (no tuned baseline learns) are named apart:
     they are not among the n."""
     robust = getattr(verdict, "robustness", None)
     if not robust:
@@ -333,16 +333,16 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
     if holds is None or total is None:
         return ""
     controls = robust.get("baseline_still") or 0
-    if short:
-        text = f"{holds} of {total} specifications hold" + "".join(
-            ", " + brief.format(robust[key]) for key, _, brief in CAUSES if robust.get(key)
+    if short:  # one line beside the verdict: the causes are in the claim's section
+        text = f"{holds}/{total} hold" + (
+            f", {robust['fails']} fail" if robust.get("fails") else ""
         )
-        return text + (f"; {controls} negative controls" if controls else "")
+        return text + (f"; {controls} controls" if controls else "")
     text = f"holds in {holds} of {total} specifications"
     if robust.get("fails") is not None:
         text += ", " + CAUSES[0][1].format(robust["fails"])
     text += "".join(
-        ", " + phrase.format(robust[key]) for key, phrase, _ in CAUSES[1:] if robust.get(key)
+        ", " + phrase.format(robust[key]) for key, phrase in CAUSES[1:] if robust.get(key)
     )
     if controls:
         names = ", ".join(robust.get("controls") or [])
@@ -377,21 +377,27 @@ def fragile_text(task: str, robust: dict | str | None) -> str:
     )
 
 
-def family_robustness(members: list[tuple[str, dict | str | None]]) -> str:
+def family_robustness(members: list[tuple[str, dict | str | None]], *, short: bool = False) -> str:
     """Return a claim family's robustness line over its tasks (``members``: (task, the
     verdict's robustness) per claim of the family): "holds in k of n specifications over
     the t tasks (giant swing a of b, ...), fails in m", then each fragile task's flip, or
-    "" where fewer than two tasks have a study."""
+    "" where fewer than two tasks have a study (``short``: for the summary table, "k of n
+    specifications hold over the t tasks")."""
     counted = [(task, r) for task, r in members if isinstance(r, dict) and "holds" in r]
     if len(counted) < 2:
         return ""
     total = {k: sum(int(r.get(k) or 0) for _, r in counted) for k in ("holds", "specifications")}
+    if short:
+        return (
+            f"{total['holds']} of {total['specifications']} specifications hold over the "
+            f"{len(counted)} tasks"
+        )
     per_task = ", ".join(f"{task} {r['holds']} of {r['specifications']}" for task, r in counted)
     text = (
         f"holds in {total['holds']} of {total['specifications']} specifications over the "
         f"{len(counted)} tasks ({per_task})"
     )
-    for key, phrase, _ in CAUSES[:3]:
+    for key, phrase in CAUSES[:3]:
         count = sum(int(r.get(key) or 0) for _, r in counted)
         if count or key == "fails":
             text += ", " + phrase.format(count)

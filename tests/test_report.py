@@ -225,11 +225,9 @@ def test_robustness_line_only_with_the_studys_counts():
     assert summary.robustness_text(verdict) == ""
     verdict.robustness = {"holds": 3, "specifications": 10, "fails": 2}
     assert summary.robustness_text(verdict) == "holds in 3 of 10 specifications, fails in 2"
-    assert summary.robustness_text(verdict, short=True) == "3 of 10 specifications hold, 2 fail"
+    assert summary.robustness_text(verdict, short=True) == "3/10 hold, 2 fail"
     verdict.robustness = {"holds": 0, "specifications": 18, "fails": 0, "not_testable": 14}
-    assert summary.robustness_text(verdict, short=True) == (
-        "0 of 18 specifications hold, 14 not testable"
-    )
+    assert summary.robustness_text(verdict, short=True) == ("0/18 hold")
     assert summary.robustness_text(verdict).endswith(
         "fails in 0, not testable in 14 (the variant does not learn)"
     )

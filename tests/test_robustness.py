@@ -157,10 +157,8 @@ def test_claim_2_holds_fails_and_sorts_the_rest_by_cause():
         "not counted; the verdict flips with the reading: it holds with v1 and fails with v2; "
         "at 26 paired trials each counted test has power 0.81"
     )
-    assert summary.robustness_text(claims.Verdict("x", "", "", robustness=counts), short=True) == (
-        "1 of 4 specifications hold, 1 fail, 1 inconclusive, 1 the reading does not learn; "
-        "2 negative controls"
-    )
+    short = summary.robustness_text(claims.Verdict("x", "", "", robustness=counts), short=True)
+    assert short == "1/4 hold, 1 fail; 2 controls"
 
 
 def test_claim_3_needs_less_looping_and_no_worse_end():
@@ -202,6 +200,10 @@ def test_family_line_sums_the_tasks_and_names_the_fragile_one():
         "fails with ls_q_global"
     )
     assert summary.family_robustness([("giant swing", counts(0, 24, 20))]) == ""
+    short = summary.family_robustness(
+        [("giant swing", counts(0, 24, 20)), ("Acrobot-v1", counts(5, 27, 10))], short=True
+    )
+    assert short == "5 of 51 specifications hold over the 2 tasks"
 
 
 def test_robustness_line_names_the_untestable_specifications():
