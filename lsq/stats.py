@@ -270,6 +270,15 @@ EPISODIC_SUMMARIES = (
     Summary("learning_steps", True, learning_mean("steps"), tested=False),
     Summary("final_steps", True, at_last("steps", FINAL_FRACTION), tested=False),
 )
+# The analysis of a task whose episodes end early (Acrobot-v1, any gymnasium environment).
+EPISODIC_ANALYSIS = Analysis(
+    "episode",
+    ("steps", "reward", "success", "stagnant", "q_change"),
+    EPISODIC_SUMMARIES,
+    False,
+    "problem",
+    sparse_curves=("greedy_stagnant", "greedy_success"),
+)
 ANALYSES = {
     "bandit": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "problem"),
     "bandit_grid": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "experiment"),
@@ -291,24 +300,10 @@ ANALYSES = {
         sparse_curves=("greedy_stagnant", "greedy_success"),
     ),
     # Acrobot-v1: the learning curve is steps per episode, as Sutton and Barto plot it
-    "acrobot_v1": Analysis(
-        "episode",
-        ("steps", "reward", "success", "stagnant", "q_change"),
-        EPISODIC_SUMMARIES,
-        False,
-        "problem",
-        sparse_curves=("greedy_stagnant", "greedy_success"),
-    ),
-    # any gymnasium environment (task=gymnasium, lsq.gym_task): Acrobot-v1's pattern, the
+    "acrobot_v1": EPISODIC_ANALYSIS,
+    # any gymnasium environment (task=gymnasium, lsq.gym_task): Acrobot-v1's analysis, the
     # learning curve in steps per episode (an episode's length is the task's measure of it)
-    "gymnasium": Analysis(
-        "episode",
-        ("steps", "reward", "success", "stagnant", "q_change"),
-        EPISODIC_SUMMARIES,
-        False,
-        "problem",
-        sparse_curves=("greedy_stagnant", "greedy_success"),
-    ),
+    "gymnasium": EPISODIC_ANALYSIS,
     "cartpole": Analysis(
         "episode",
         ("reward", "success", "stagnant", "q_change"),

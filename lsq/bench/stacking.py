@@ -1,19 +1,20 @@
 """Benchmark: conditions whose agents differ in options and class, each in its own engine
 against all in one stacked engine (``lsq.td.learn.run_chunks``), measured side by side.
 
-``python -m lsq.bench stacking --task giant_swing --json FILE``.  The conditions are the
-robustness experiment's (``READINGS``: the nine LS-Q readings and the two Q-learning
-baselines at their defaults), ``--trials`` trials each (their trial ids and seeds shared,
-as an experiment's conditions share them), ``--episodes`` episodes of the task's own
-length and ``--greedy-evaluations`` greedy episodes.  (a) separate: ``run_chunk`` of each
-condition in turn, one engine each (what a job per condition simulates, less its
-start-up); (b) stacked: ``run_chunks`` of all of them, one engine.  With ``--repeats`` k
-both run k times in turn and each cost is the least of its k (CPU time, which a shared
-machine's bursts disturb less than wall time); every stacked table must equal its
-condition's alone.  Costs are per useful trial-step: the steps the trials' episodes
-(greedy ones included) take, so the steps a stacked engine spends on trials that have
-finished their episodes (a task whose episodes end early) count as its cost, and
-``stacked_idle_fraction`` is their share of the stacked engine's trial-steps.
+``python -m lsq.bench stacking --task giant_swing --json FILE``. The conditions are the
+robustness experiment's (``swing_robustness`` in config.yaml, read by ``readings``: the
+nine LS-Q readings and the two Q-learning baselines at their defaults), ``--trials``
+trials each (their trial ids and seeds shared, as an experiment's conditions share
+them), ``--episodes`` episodes of the task's own length and ``--greedy-evaluations``
+greedy episodes. (a) separate: ``run_chunk`` of each condition in turn, one engine each
+(what a job per condition simulates, less its start-up); (b) stacked: ``run_chunks`` of
+all of them, one engine. With ``--repeats`` k both run k times in turn and each cost is
+the least of its k (CPU time, which a shared machine's bursts disturb less than wall
+time); every stacked table must equal its condition's alone. Costs are per useful
+trial-step: the steps the trials' episodes (greedy ones included) take, so the steps a
+stacked engine spends on trials that have finished their episodes (a task whose episodes
+end early) count as its cost, and ``stacked_idle_fraction`` is their share of the
+stacked engine's trial-steps.
 """
 
 from __future__ import annotations
@@ -22,46 +23,38 @@ import argparse
 import resource
 import time
 from dataclasses import replace
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from lsq.config import CONFIG_DIR, compose, composer, to_trial
+from lsq.plan import load_config_file
 from lsq.seeding import trial_seeds
-from lsq.td.config import LSQConfig, QEpsilonGreedyConfig, QSoftmaxConfig
 from lsq.td.learn import run_chunk, run_chunks
 
-# The robustness experiment's conditions (config.yaml, swing_robustness), the tuned
-# baselines at their defaults.
-READINGS = {
-    "ls_q_global": LSQConfig(),
-    "ls_q_per_state": LSQConfig(normalize="per_state"),
-    "ls_q_discounted": LSQConfig(count="discounted"),
-    "ls_q_aspiration": LSQConfig(normalize="aspiration"),
-    "ls_q_aspiration_running": LSQConfig(normalize="aspiration", aspiration="running"),
-    "ls_q_td_sign": LSQConfig(table="td_sign"),
-    "ls_q_advantage_sign": LSQConfig(table="advantage_sign"),
-    "ls_q_softmax": LSQConfig(selection="softmax"),
-    "ls_q_aspiration_softmax": LSQConfig(normalize="aspiration", selection="softmax"),
-    "q_egreedy": QEpsilonGreedyConfig(),
-    "q_softmax": QSoftmaxConfig(),
-}
+# The experiment whose conditions are stacked: every LS-Q reading and the tuned baselines.
+EXPERIMENT = "swing_robustness"
+CONFIG_FILE = CONFIG_DIR.parent / "config.yaml"
+
+
+def readings(path: Path = CONFIG_FILE, experiment: str = EXPERIMENT) -> dict[str, Any]:
+    """Return {condition: agent config} of ``experiment`` in config.yaml: each condition's
+    agent overrides composed by Hydra; a tuned condition is its group's agent at its
+    defaults (the bench runs no tuning)."""
+    conditions = load_config_file(path)["experiments"][experiment]["conditions"]
+    out = {}
+    with composer(reuse_groups=True) as compose_one:
+        for name, spec in conditions.items():
+            overrides = [f"agent={spec['group']}"] if isinstance(spec, dict) else list(spec)
+            out[name] = to_trial(compose_one(["task=giant_swing", *overrides])).agent
+    return out
 
 
 def task_config(name: str):
-    """Return the default task config of the lockstep task ``name``."""
-    if name == "giant_swing":
-        from lsq.swing.config import GiantSwingTaskConfig
-
-        return GiantSwingTaskConfig()
-    if name == "cartpole":
-        from lsq.cartpole.config import CartpoleTaskConfig
-
-        return CartpoleTaskConfig()
-    if name == "acrobot_v1":
-        from lsq.acrobot_v1.config import AcrobotV1TaskConfig
-
-        return AcrobotV1TaskConfig()
-    raise ValueError(f"unknown task {name!r}")
+    """Return the default task config of the lockstep task ``name`` (``task=name``)."""
+    return to_trial(compose([f"task={name}", "agent=q_egreedy"])).task
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -85,7 +78,8 @@ def measure(args: argparse.Namespace) -> dict:
         episode_steps=args.episode_steps or task.episode_steps,
     )
     seeds, ids = trial_seeds(args.seed, 0, args.trials), list(range(args.trials))
-    items = [(task, agent, seeds, ids) for agent in READINGS.values()]
+    agents = readings()
+    items = [(task, agent, seeds, ids) for agent in agents.values()]
     separate_s, stacked_s = [], []
     for _ in range(max(1, args.repeats)):
         start = time.process_time()
@@ -94,7 +88,7 @@ def measure(args: argparse.Namespace) -> dict:
         start = time.process_time()
         stacked = run_chunks(items)
         stacked_s.append(time.process_time() - start)
-        for name, a, b in zip(READINGS, alone, stacked, strict=True):
+        for name, a, b in zip(agents, alone, stacked, strict=True):
             if not a.equals(b):
                 raise AssertionError(f"{name}: the stacked table differs from its own")
     steps = sum(useful_steps(task, table) for table in alone)
