@@ -360,7 +360,9 @@ experiments:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100]}
       # quick scale: a look at the whole pipeline within its 5-min budget, not a result
       quick: {trials: 4, chunk: 4, trial: [task.episodes=10], stack: true}
-      paper: {trials: 50, chunk: 50, trial: [task.episodes=300]}
+      # stacked at paper scale too: each step's per-step Python work is shared by 200
+      # trials (separate / stacked 1.45 on the tuned four, docs/performance.md)
+      paper: {trials: 50, chunk: 50, trial: [task.episodes=300], stack: true}
 
   acrobot_v1_sensitivity:
     description: >-
@@ -487,8 +489,10 @@ experiments:
         problems: [default, bins5]
         stack: true
       quick: {trials: 3, chunk: 3, trial: [task.episodes=4], problems: [default, bins5], stack: true}
-      # 26 trials (the power calculation) x 150 episodes, its tuning's length
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=150]}
+      # 26 trials (the power calculation) x 150 episodes, its tuning's length; stacked
+      # (9 readings in one engine, the tuned two in another): separate / stacked 1.78
+      # at 11 conditions x 26 trials x 30 episodes (docs/performance.md)
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=150], stack: true}
 
   cartpole:
     description: >-
