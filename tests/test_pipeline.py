@@ -14,6 +14,8 @@ pytestmark = pytest.mark.slow
 
 ADDED = "eps_0.2"
 STACKED = "acrobot_v1"
+# docs/design.md's worked example of a new agent, added as that file says: one config line
+ADDED_AGENT = "q_egreedy_decay"
 
 
 @pytest.fixture(scope="module")
@@ -25,6 +27,7 @@ def smoke_run(tmp_path_factory, repo):
         "agent=epsilon_greedy",
         "agent.epsilon=0.2",
     ]
+    config["experiments"][STACKED]["conditions"][ADDED_AGENT] = [f"agent={ADDED_AGENT}"]
     # the quick scale's layout on one experiment: its conditions in two stacked jobs
     config["experiments"][STACKED]["scales"]["smoke"]["stack"] = True
     (workdir / "config").mkdir()
@@ -55,6 +58,19 @@ def test_added_condition_is_in_the_figures_and_report(smoke_run):
     assert ADDED in html
     assert "agent.epsilon=0.2" in html  # the resolved parameters, not only the name
     assert "data:image/png;base64," in html  # self-contained
+
+
+def test_added_agent_is_simulated_tested_and_reported(smoke_run):
+    """docs/design.md, "How to add an agent": the agent's config line is all a run needs."""
+    table = pd.read_parquet(smoke_run / f"results/tables/{STACKED}.parquet")
+    added = table[table["condition"] == ADDED_AGENT]
+    assert len(added) and added["reward"].notna().all()
+    final = pd.read_csv(smoke_run / f"results/stats/{STACKED}/final.csv")
+    tests = pd.read_csv(smoke_run / f"results/stats/{STACKED}/tests.csv")
+    assert ADDED_AGENT in set(final["condition"])
+    assert ADDED_AGENT in set(tests["other"])  # compared with the experiment's target
+    html = (smoke_run / "paper/build/report.html").read_text()
+    assert f"agent={ADDED_AGENT}" in html  # in the conditions table, with its overrides
 
 
 def test_criterion_5_is_judged_on_the_main_experiments_own_trials(smoke_run):

@@ -10,10 +10,11 @@ import pytest
 from omegaconf import OmegaConf
 from scipy import stats
 
-from lsq.td.agents import LSQ, UCBQ, QEpsilonGreedy, QSoftmax, make_agent
+from lsq.td.agents import LSQ, UCBQ, QDecayingEpsilon, QEpsilonGreedy, QSoftmax, make_agent
 from lsq.td.config import (
     SCHEMAS,
     LSQConfig,
+    QDecayingEpsilonConfig,
     QEpsilonGreedyConfig,
     QSoftmaxConfig,
     UCBQConfig,
@@ -63,6 +64,37 @@ def test_epsilon_one_is_uniform():
     agent.Q[0, 0] = [0.0, 9.0, 0.0, 0.0]
     counts = np.bincount(choices(agent, 4000).ravel(), minlength=4)
     assert stats.chisquare(counts).pvalue > 1e-4  # expected 1000 each
+
+
+# ---- decaying epsilon (docs/design.md's worked example of a new agent) -----------------
+
+
+def test_decaying_epsilon_halves_after_decay_visits_and_is_epsilon_when_unvisited():
+    agent = agent_for(QDecayingEpsilonConfig(epsilon=0.4, decay_visits=10.0), n_states=2)
+    agent.N[0, 1] = [3.0, 5.0, 2.0]  # state 1 visited 10 times, state 0 never
+    np.testing.assert_array_equal(agent.exploration(np.array([0])), [0.4])
+    np.testing.assert_array_equal(agent.exploration(np.array([1])), [0.2])
+
+
+def test_decaying_epsilon_explores_less_in_a_visited_state():
+    agent = agent_for(QDecayingEpsilonConfig(epsilon=1.0, decay_visits=1.0), n_actions=2)
+    agent.Q[0, 0] = [1.0, 0.0]  # greedy: action 0
+    agent.N[0, 0] = [99.0, 0.0]  # epsilon 1 * 1 / (1 + 99): a random action 1 in 100 steps
+    # action 1 only when exploring (and then with probability 1/2): ~Binomial(4000, 0.005)
+    assert choices(agent, 4000).sum() < 50
+
+
+def test_decaying_epsilon_that_never_decays_chooses_as_epsilon_greedy():
+    """k so large that k / (k + n) is 1.0 exactly: the same actions as q_egreedy."""
+    plain = agent_for(QEpsilonGreedyConfig(epsilon=0.3), n_trials=3, n_states=4, seed=5)
+    decay = agent_for(QDecayingEpsilonConfig(epsilon=0.3, decay_visits=1e300), 3, 4, seed=5)
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        s = rng.integers(4, size=3)
+        a = plain.act(s)
+        np.testing.assert_array_equal(decay.act(s), a)
+        r, s_next = rng.random(3), rng.integers(4, size=3)
+        np.testing.assert_array_equal(plain.update(s, a, r, s_next), decay.update(s, a, r, s_next))
 
 
 # ---- softmax --------------------------------------------------------------------------
@@ -459,6 +491,7 @@ def test_a_trial_chooses_the_same_alone_or_in_a_chunk():
         (lambda: QEpsilonGreedyConfig(alpha=0.0), "agent.alpha=0.0 is out of range"),
         (lambda: QEpsilonGreedyConfig(epsilon=1.5), "agent.epsilon=1.5"),
         (lambda: QSoftmaxConfig(tau=0.0), "agent.tau=0.0"),
+        (lambda: QDecayingEpsilonConfig(decay_visits=0.0), "agent.decay_visits=0.0"),
         (lambda: LSQConfig(normalize="local"), "agent.normalize='local'"),
         (lambda: LSQConfig(count="decay"), "agent.count='decay'"),
         (lambda: LSQConfig(reference="best_other"), "agent.reference='best_other'"),
@@ -498,6 +531,7 @@ def test_yaml_sets_every_field_to_the_schema_default(option):
 def test_agent_classes_match_their_configs():
     for option, cls in [
         ("q_egreedy", QEpsilonGreedy),
+        ("q_egreedy_decay", QDecayingEpsilon),
         ("q_softmax", QSoftmax),
         ("ls_q", LSQ),
         ("ucb_q", UCBQ),

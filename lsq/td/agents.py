@@ -330,9 +330,30 @@ class QEpsilonGreedy(QLearningAgent):
 
     def select(self, s, u, rows=None):
         Q_s = self.Q[subset(self.trials, rows), s]
-        explore = u[:, 0] < subset(self.epsilon, rows)
+        explore = u[:, 0] < self.exploration(s, rows)
         random_action = np.minimum((u[:, 1] * self.n_actions).astype(np.int64), self.n_actions - 1)
         return np.where(explore, random_action, argmax_random_tie(Q_s, u[:, 1]))
+
+    def exploration(self, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Return each trial's probability of a random action in its state ``s``: epsilon."""
+        return subset(self.epsilon, rows)
+
+
+class QDecayingEpsilon(QEpsilonGreedy):
+    """Epsilon-greedy whose epsilon in a state shrinks with the state's visits n_s:
+    epsilon * k / (k + n_s), k = ``decay_visits`` (epsilon halves after k visits).
+
+    The worked example of docs/design.md, "How to add an agent".
+    """
+
+    def __init__(self, cfg, n_trials, n_states, n_actions, reward_bounds, rngs):
+        super().__init__(cfg, n_trials, n_states, n_actions, reward_bounds, rngs)
+        self.decay_visits = self.parameter("decay_visits")
+
+    def exploration(self, s, rows=None):
+        k = subset(self.decay_visits, rows)
+        visits = self.N[subset(self.trials, rows), s].sum(axis=1)
+        return subset(self.epsilon, rows) * k / (k + visits)
 
 
 class QSoftmax(QLearningAgent):
@@ -502,7 +523,13 @@ class UCBQ(QLearningAgent):
 
 
 # Agent classes by option name (the names of lsq.td.config.SCHEMAS["agent"]).
-AGENTS = {"q_egreedy": QEpsilonGreedy, "q_softmax": QSoftmax, "ls_q": LSQ, "ucb_q": UCBQ}
+AGENTS = {
+    "q_egreedy": QEpsilonGreedy,
+    "q_egreedy_decay": QDecayingEpsilon,
+    "q_softmax": QSoftmax,
+    "ls_q": LSQ,
+    "ucb_q": UCBQ,
+}
 
 
 def option_groups(cfgs: Sequence[QLearningConfig]) -> list[np.ndarray]:

@@ -46,6 +46,18 @@ class QEpsilonGreedyConfig(QLearningConfig):
 
 
 @dataclass
+class QDecayingEpsilonConfig(QEpsilonGreedyConfig):
+    """Epsilon-greedy whose epsilon in a state is epsilon * k / (k + visits of the state)."""
+
+    name: str = "q_egreedy_decay"
+    decay_visits: float = 100.0  # k: the visits of a state after which its epsilon halves
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_range("agent.decay_visits", self.decay_visits, 0.0, None, low_open=True)
+
+
+@dataclass
 class QSoftmaxConfig(QLearningConfig):
     """Q-learning choosing action a with probability exp(Q[s,a]/tau) / sum_b exp(Q[s,b]/tau)."""
 
@@ -129,6 +141,7 @@ class UCBQConfig(NormalizedConfig):
 SCHEMAS = {
     "agent": {
         "q_egreedy": QEpsilonGreedyConfig,
+        "q_egreedy_decay": QDecayingEpsilonConfig,
         "q_softmax": QSoftmaxConfig,
         "ls_q": LSQConfig,
         "ucb_q": UCBQConfig,
