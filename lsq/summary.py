@@ -307,14 +307,24 @@ def rule_gist(rule: str) -> str:
 
 
 # The causes of a robustness study's counts (lsq.robustness.claim_counts), as the lines
-# name them after holds: (key, phrase).
+# name them after holds: (key, phrase, shown at 0: the fails are named even when none).
 CAUSES = (
-    ("fails", "fails in {}"),
-    ("inconclusive", "inconclusive in {}"),
-    ("reading_still", "the reading does not learn in {}"),
+    ("fails", "fails in {}", True),
+    ("inconclusive", "inconclusive in {}", False),
+    ("reading_still", "the reading does not learn in {}", False),
     # the old key of the same cause, in counts made by hand (claim 1's grid has none)
-    ("not_testable", "not testable in {} (the variant does not learn)"),
+    ("not_testable", "not testable in {} (the variant does not learn)", False),
 )
+
+
+def causes_text(counts: dict) -> str:
+    """Return ", fails in m, inconclusive in i, ..." of ``counts`` (key -> number): each
+    cause of ``CAUSES`` it has, the fails even at 0, the others where there are some."""
+    return "".join(
+        ", " + phrase.format(counts[key])
+        for key, phrase, at_zero in CAUSES
+        if counts.get(key) is not None and (counts[key] or at_zero)
+    )
 
 
 def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
@@ -338,12 +348,7 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
             f", {robust['fails']} fail" if robust.get("fails") else ""
         )
         return text + (f"; {controls} controls" if controls else "")
-    text = f"holds in {holds} of {total} specifications"
-    if robust.get("fails") is not None:
-        text += ", " + CAUSES[0][1].format(robust["fails"])
-    text += "".join(
-        ", " + phrase.format(robust[key]) for key, phrase in CAUSES[1:] if robust.get(key)
-    )
+    text = f"holds in {holds} of {total} specifications" + causes_text(robust)
     if controls:
         names = ", ".join(robust.get("controls") or [])
         text += (
@@ -397,10 +402,8 @@ def family_robustness(members: list[tuple[str, dict | str | None]], *, short: bo
         f"holds in {total['holds']} of {total['specifications']} specifications over the "
         f"{len(counted)} tasks ({per_task})"
     )
-    for key, phrase in CAUSES[:3]:
-        count = sum(int(r.get(key) or 0) for _, r in counted)
-        if count or key == "fails":
-            text += ", " + phrase.format(count)
+    keys = ("fails", "inconclusive", "reading_still")
+    text += causes_text({key: sum(int(r.get(key) or 0) for _, r in counted) for key in keys})
     fragile = [fragile_text(task, r) for task, r in counted]
     fragile = [f for f in fragile if f]
     return text + ("; " + "; ".join(fragile) if fragile else "")
