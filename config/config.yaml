@@ -338,7 +338,7 @@ experiments:
       start near hanging in every episode; the main experiment's agents at their defaults
       and with this task's own equal tuning (acrobot_v1_tuning).  Nobody here wrote it,
       and tabular Q-learning is known to learn it (docs/acrobot_v1.md).
-    analysis: acrobot_v1
+    analysis: episodic
     seed: 20130401
     target: [ls_q, ls_q_tuned]
     # the task's learnability criterion, declared before any agent was compared: this
@@ -648,7 +648,7 @@ experiments:
       random start near upright in every episode) on their 162 boxes; the main
       experiment's agents at their defaults; success is balancing to the step limit
       (docs/gymnasium.md).  No claim reads it.
-    analysis: gymnasium
+    analysis: episodic
     seed: 20130601
     target: ls_q
     trial: [task=gym_cartpole, task.greedy_evaluations=2]

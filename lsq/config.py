@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib
+import importlib.util
 import logging
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -19,30 +20,32 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
+from lsq import registry
 from lsq.validation import ConfigError, check_range
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config" / "hydra"
 
-# Modules that each expose SCHEMAS = {group: {option: dataclass}}.
-SCHEMA_MODULES = (
-    "lsq.bandits.config",
-    "lsq.swing.config",
-    "lsq.acrobot.config",
-    "lsq.cartpole.config",
-    "lsq.acrobot_v1.config",
-    "lsq.gym_task.config",
-    "lsq.td.config",
-)
 
-# Which agents can run on which task: the agents of a family share the task's simulator.
-AGENT_FAMILIES = {
-    "bandit": "lsq.bandits.config",
-    "giant_swing": "lsq.td.config",
-    "acrobot": "lsq.td.config",
-    "cartpole": "lsq.td.config",
-    "acrobot_v1": "lsq.td.config",
-    "gymnasium": "lsq.td.config",
-}
+def schema_modules() -> tuple[str, ...]:
+    """Return the modules that each expose SCHEMAS = {group: {option: dataclass}}: every
+    task's config module, then its agent family's (``lsq.registry``; also the module
+    attribute ``SCHEMA_MODULES``)."""
+    specs = registry.tasks().values()
+    return tuple(dict.fromkeys([s.schema for s in specs] + [s.family for s in specs]))
+
+
+def agent_families() -> dict[str, str]:
+    """Return {task name: the schema module of the agents that can run on it} (the agents
+    of a family share the task's simulator; also the module attribute ``AGENT_FAMILIES``)."""
+    return {name: spec.family for name, spec in registry.tasks().items()}
+
+
+def __getattr__(name: str):
+    if name == "SCHEMA_MODULES":
+        return schema_modules()
+    if name == "AGENT_FAMILIES":
+        return agent_families()
+    raise AttributeError(f"module 'lsq.config' has no attribute {name!r}")
 
 
 @dataclass
@@ -102,7 +105,7 @@ def root_logger_kept():
 def schemas() -> dict[str, dict[str, type]]:
     """Return every registered schema, {group: {option: dataclass}}."""
     merged: dict[str, dict[str, type]] = {}
-    for module_name in SCHEMA_MODULES:
+    for module_name in schema_modules():
         with root_logger_kept():
             module = importlib.import_module(module_name)
         for group, options in module.SCHEMAS.items():
@@ -111,9 +114,10 @@ def schemas() -> dict[str, dict[str, type]]:
 
 
 def _family_agents(task_name: str) -> set[str]:
-    if task_name not in AGENT_FAMILIES:
-        raise ConfigError(f"task={task_name!r} is not one of {sorted(AGENT_FAMILIES)}")
-    module = importlib.import_module(AGENT_FAMILIES[task_name])
+    families = agent_families()
+    if task_name not in families:
+        raise ConfigError(f"task={task_name!r} is not one of {sorted(families)}")
+    module = importlib.import_module(families[task_name])
     return set(module.SCHEMAS.get("agent", {}))
 
 
@@ -125,10 +129,12 @@ def fingerprint() -> str:
     """
     digest = hashlib.sha256()
     package = Path(__file__).resolve().parent
-    sources = [Path(__file__), package / "validation.py"]
-    sources += [package.parent / (m.replace(".", "/") + ".py") for m in SCHEMA_MODULES]
+    sources = [Path(__file__), package / "validation.py", package / "registry.py"]
+    modules = [*registry.PACKAGES, *schema_modules()]  # the declarations, the schemas
+    sources += [Path(importlib.util.find_spec(m).origin) for m in modules]
     for path in [*sorted(CONFIG_DIR.rglob("*.yaml")), *sources]:
-        digest.update(str(path.relative_to(package.parent)).encode())
+        name = path.relative_to(package.parent) if path.is_relative_to(package.parent) else path
+        digest.update(str(name).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
 

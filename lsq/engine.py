@@ -53,6 +53,8 @@ import mujoco
 import numpy as np
 from mujoco import batch, rollout
 
+from lsq import registry
+
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS.value
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL.value
 # The row of a mujoco.batch.Batch simulation (FULLPHYSICS, warmstart, controls, ...).
@@ -63,14 +65,6 @@ MAX_ABS_STATE = 1e6
 BAD_STATE_WARNINGS = slice(
     mujoco.mjtWarning.mjWARN_BADQPOS.value, mujoco.mjtWarning.mjWARN_BADQACC.value + 1
 )
-# The module of each task's domain: it exposes ``LockstepEngine(cfg, n_trials, threads=)``.
-DOMAINS = {
-    "giant_swing": "lsq.swing.engine",
-    "acrobot": "lsq.acrobot.engine",
-    "cartpole": "lsq.cartpole.engine",
-    "acrobot_v1": "lsq.acrobot_v1.engine",
-    "gymnasium": "lsq.gym_task.engine",
-}
 
 
 class SimulationDiverged(RuntimeError):
@@ -159,11 +153,25 @@ def spec_columns(model: mujoco.MjModel, spec: int, within: int) -> np.ndarray:
     return np.asarray(columns, dtype=np.intp)
 
 
+def domains() -> dict[str, str]:
+    """Return {task name: the module of its domain}, each exposing
+    ``LockstepEngine(cfg, n_trials, threads=)``: every task of ``lsq.registry`` with an
+    ``engine`` (also as the module attribute ``DOMAINS``)."""
+    return {name: spec.engine for name, spec in registry.tasks().items() if spec.engine}
+
+
+def __getattr__(name: str):
+    if name == "DOMAINS":
+        return domains()
+    raise AttributeError(f"module 'lsq.engine' has no attribute {name!r}")
+
+
 def open_engine(cfg, n_trials: int, *, threads: int = 1) -> LockstepEngine:
-    """Return the lockstep engine of the task ``cfg`` (by ``cfg.name``, see ``DOMAINS``)."""
-    if cfg.name not in DOMAINS:
-        raise ValueError(f"task {cfg.name!r} has no lockstep domain (known: {sorted(DOMAINS)})")
-    return importlib.import_module(DOMAINS[cfg.name]).LockstepEngine(cfg, n_trials, threads=threads)
+    """Return the lockstep engine of the task ``cfg`` (by ``cfg.name``, see ``domains``)."""
+    known = domains()
+    if cfg.name not in known:
+        raise ValueError(f"task {cfg.name!r} has no lockstep domain (known: {sorted(known)})")
+    return importlib.import_module(known[cfg.name]).LockstepEngine(cfg, n_trials, threads=threads)
 
 
 class LockstepEngine:

@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
-from lsq import io, palette, precision  # noqa: E402
+from lsq import io, palette, precision, registry  # noqa: E402
 from lsq.stats import read_stats, typical_trials  # noqa: E402
 
 MIN_FONT_PT = 10.0  # the report's body text is 12 pt (16 px); 80% of it is 9.6 pt
@@ -579,20 +579,16 @@ def goal_task_figures(
         save(figure, outdir, f"q_change{suffix}")
 
 
-def acrobot_figures(table, stats, outdir: Path, extra: dict) -> None:
-    """Write dm_control's acrobot's and the cartpole's figures (``goal_task_figures``)."""
+def goal_figures(table, stats, outdir: Path, extra: dict) -> None:
+    """Write a goal task's figures, the learning curve of the reward (dm_control's acrobot
+    and cartpole; ``goal_task_figures``)."""
     goal_task_figures(table, stats, outdir, extra)
 
 
-def acrobot_v1_figures(table, stats, outdir: Path, extra: dict) -> None:
-    """Write Acrobot-v1's figures: the learning curve is steps per episode, as Sutton and
-    Barto plot it (``goal_task_figures``)."""
-    goal_task_figures(table, stats, outdir, extra, learning_metric="steps")
-
-
-def gymnasium_figures(table, stats, outdir: Path, extra: dict) -> None:
-    """Write a gymnasium task's figures (task=gymnasium): Acrobot-v1's, the learning curve
-    in steps per episode (``goal_task_figures``)."""
+def episodic_figures(table, stats, outdir: Path, extra: dict) -> None:
+    """Write the figures of a task whose episodes end early (Acrobot-v1, any gymnasium
+    environment): the learning curve is steps per episode, as Sutton and Barto plot
+    Acrobot-v1's (``goal_task_figures``)."""
     goal_task_figures(table, stats, outdir, extra, learning_metric="steps")
 
 
@@ -678,7 +674,7 @@ def joint_name(names: list[str]) -> str:
     return f"{prefix}{{{','.join(middles)}}}{suffix}"
 
 
-def swing_sensitivity_figures(
+def sensitivity_figures(
     table: pd.DataFrame, stats: dict[str, pd.DataFrame], outdir: Path, extra: dict
 ) -> None:
     """Write the sensitivity of final and learning-time reward to the swept parameters."""
@@ -724,7 +720,7 @@ def tuning_figure(final: pd.DataFrame, metric: str = "learning_reward") -> plt.F
     return fig
 
 
-def swing_tuning_figures(
+def tuning_figures(
     table: pd.DataFrame, stats: dict[str, pd.DataFrame], outdir: Path, extra: dict
 ) -> None:
     """Write every tuning candidate's learning reward, per agent."""
@@ -828,7 +824,7 @@ def specification_curves(robusts: dict[str, pd.DataFrame], metric: str) -> plt.F
     return fig
 
 
-def swing_robustness_figures(
+def robustness_figures(
     table: pd.DataFrame, stats: dict[str, pd.DataFrame], outdir: Path, extra: dict
 ) -> None:
     """Write one specification curve per metric of the robustness rows (lsq.robustness)."""
@@ -1017,51 +1013,55 @@ def _forest_effect(ax: plt.Axes, row, y: float, limit: float) -> None:
 
 def expected_figures(analysis: str, conditions: list[str]) -> list[str]:
     """Return the file names that the figures of an experiment of ``analysis`` must include
-    (the report refuses to build without them)."""
-    per_condition = {"swing": ("motion_{}.gif", "reward_{}.png")}
-    fixed = {
-        "bandit": ("regret", "regret_log", "accuracy", "final_regret"),
-        "bandit_grid": ("grid_heatmap",),
-        "swing": ("learning_curve", "first_swing", "stagnant_loops", "filmstrip", "phase_portrait"),
-        "swing_sensitivity": ("sensitivity_final_reward", "sensitivity_learning_reward"),
-        "task_sensitivity": ("sensitivity_final_reward", "sensitivity_learning_reward"),
-        "swing_robustness": ("specification_curve_learning_reward",),
-        "acrobot_v1_robustness": ("specification_curve_learning_reward",),
-        "cartpole_robustness": ("specification_curve_learning_reward",),
-        "acrobot": ("learning_curve", "first_success", "stagnant_loops"),
-        "acrobot_v1": ("learning_curve", "first_success", "stagnant_loops"),
-        "cartpole": ("learning_curve", "first_success", "stagnant_loops"),
-        "gymnasium": ("learning_curve", "first_success", "stagnant_loops"),
-    }
-    names = [f"{name}.png" for name in fixed.get(analysis, ())]
-    for pattern in per_condition.get(analysis, ()):
+    (its ``figure_names`` and ``per_condition`` patterns in ``lsq.registry``; the report
+    refuses to build without them)."""
+    spec = registry.analyses().get(analysis)
+    if spec is None:
+        return []
+    names = [f"{name}.png" for name in spec.figure_names]
+    for pattern in spec.per_condition:
         names += [pattern.format(c) for c in conditions]
     return names
 
 
-FIGURES: dict[str, Callable[[pd.DataFrame, dict[str, pd.DataFrame], Path, dict], None]] = {
+Writer = Callable[[pd.DataFrame, dict[str, pd.DataFrame], Path, dict], None]
+# The figure writers an analysis names (lsq.registry.AnalysisSpec.figures).
+WRITERS: dict[str, Writer] = {
     "bandit": bandit_figures,
     "bandit_grid": bandit_grid_figures,
     "swing": swing_figures,
-    "swing_sensitivity": swing_sensitivity_figures,
-    "swing_tuning": swing_tuning_figures,
-    "swing_robustness": swing_robustness_figures,
-    "acrobot_v1_robustness": swing_robustness_figures,
-    "cartpole_robustness": swing_robustness_figures,
-    "acrobot": acrobot_figures,
-    "acrobot_v1": acrobot_v1_figures,
-    "cartpole": acrobot_figures,
-    "gymnasium": gymnasium_figures,
-    "task_tuning": swing_tuning_figures,
-    "task_sensitivity": swing_sensitivity_figures,
+    "goal_task": goal_figures,
+    "episodic": episodic_figures,
+    "sensitivity": sensitivity_figures,
+    "tuning": tuning_figures,
+    "robustness": robustness_figures,
 }
-NEEDS_TRAJECTORIES = {"swing"}
+
+
+def figure_writers() -> dict[str, Writer]:
+    """Return {analysis: its figure writer} of every analysis of ``lsq.registry`` (also
+    the module attribute ``FIGURES``)."""
+    return {name: WRITERS[spec.figures] for name, spec in registry.analyses().items()}
+
+
+def needs_trajectories() -> set[str]:
+    """Return the analyses whose figures read recorded trajectories (``NEEDS_TRAJECTORIES``)."""
+    return {name for name, spec in registry.analyses().items() if spec.trajectories}
+
+
+def __getattr__(name: str):
+    if name == "FIGURES":
+        return figure_writers()
+    if name == "NEEDS_TRAJECTORIES":
+        return needs_trajectories()
+    raise AttributeError(f"module 'lsq.figures' has no attribute {name!r}")
 
 
 def main(argv: list[str] | None = None) -> None:
     """Command line: the figures of one experiment."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--analysis", required=True, choices=sorted(FIGURES))
+    writers = figure_writers()
+    parser.add_argument("--analysis", required=True, choices=sorted(writers))
     parser.add_argument("--table", required=True)
     parser.add_argument("--stats", required=True)
     parser.add_argument("--conditions", required=True, help="resolved configs (YAML)")
@@ -1080,14 +1080,14 @@ def main(argv: list[str] | None = None) -> None:
     COLOURS.update(json.loads(args.colours) if args.colours else {})
 
     extra = {"conditions": yaml.safe_load(Path(args.conditions).read_text())}
-    if args.analysis in NEEDS_TRAJECTORIES:
+    if args.analysis in needs_trajectories():
         if not args.trajectories:
             parser.error(f"--analysis {args.analysis} needs --trajectories")
         frames = [io.read_table(path) for path in args.trajectories]
         extra["trajectories"] = pd.concat(frames, ignore_index=True)
     outdir = Path(args.outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    FIGURES[args.analysis](io.read_table(args.table), read_stats(args.stats), outdir, extra)
+    writers[args.analysis](io.read_table(args.table), read_stats(args.stats), outdir, extra)
     print(f"figures -> {args.outdir}")
 
 

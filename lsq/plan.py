@@ -183,6 +183,9 @@ class Experiment:
 
     def __post_init__(self) -> None:
         check_name("experiment", self.name)
+        from lsq.stats import check_analysis
+
+        check_analysis(self.spec.get("analysis"), f"experiment {self.name!r}")
         problems = dict(self.spec.get("problems") or {})
         if "sweep" in self.spec:
             problems.update(sweep_points(self.spec["sweep"]))

@@ -34,7 +34,7 @@ import pandas as pd
 import yaml
 from markupsafe import Markup
 
-from lsq import __version__, claims, io, precision, summary
+from lsq import __version__, claims, io, precision, registry, summary
 from lsq.plan import Plan
 from lsq.stats import read_stats
 from lsq.swing.config import GiantSwingTaskConfig
@@ -43,29 +43,20 @@ from lsq.tuning import read_selection
 CAPTIONS = Path(__file__).resolve().parent.parent / "workflow" / "report" / "figures.rst"
 CSS_PX_PER_INCH = 96
 LONG_TABLE = 8  # evidence tables longer than this many rows start collapsed
-# The analyses whose report section gives the levelling of the conditions (claims.levelling).
-LEVELLED = ("swing", "swing_sensitivity", "acrobot", "acrobot_v1", "cartpole", "gymnasium")
-# judge -> (analysis, figure) of the figures that decide it, in the order shown.
-DECIDING = {
-    "bandit_target_vs_baseline": (("bandit_grid", "grid_heatmap"), ("bandit", "regret_log")),
-    "swing_learns_faster": (
-        ("swing", "learning_curve"),
-        ("acrobot_v1", "learning_curve"),
-        ("cartpole", "learning_curve"),
-    ),
-    "swing_avoids_stagnant_loops": (
-        ("swing", "stagnant_loops"),
-        ("swing", "giant_swing"),
-        ("acrobot_v1", "stagnant_loops"),
-        ("acrobot_v1", "first_success"),
-        ("cartpole", "stagnant_loops"),
-        ("cartpole", "first_success"),
-    ),
-    "swing_needs_no_tuning": (
-        ("swing_sensitivity", "sensitivity_final_reward"),
-        ("task_sensitivity", "sensitivity_final_reward"),
-    ),
-}
+
+
+def levelled() -> tuple[str, ...]:
+    """Return the analyses whose report section gives the levelling of the conditions
+    (claims.levelling; ``lsq.registry``; also the module attribute ``LEVELLED``)."""
+    return tuple(name for name, spec in registry.analyses().items() if spec.levelled)
+
+
+def __getattr__(name: str):
+    if name == "LEVELLED":
+        return levelled()
+    if name == "DECIDING":  # judge -> (analysis, figure) of its deciding figures, in order
+        return registry.deciding()
+    raise AttributeError(f"module 'lsq.report' has no attribute {name!r}")
 
 
 class MissingFigure(Exception):
@@ -642,7 +633,7 @@ def build(args: argparse.Namespace) -> str:
                 "calibration_tuning": plan.calibration_tuning(name),
                 "final": compact_final(stats["final"]),
                 "final_rows": len(stats["final"]),
-                "levelling": claims.levelling(stats["final"]) if analysis in LEVELLED else "",
+                "levelling": claims.levelling(stats["final"]) if analysis in levelled() else "",
                 "tests": compact_tests(stats["tests"]) if not stats["tests"].empty else "",
                 "tests_rows": len(stats["tests"]),
             }
@@ -660,7 +651,7 @@ def build(args: argparse.Namespace) -> str:
         )
         deciding = [
             figures[stem]
-            for analysis, stem in DECIDING.get(claim.get("judge", "not_run"), ())
+            for analysis, stem in registry.deciding().get(claim.get("judge", "not_run"), ())
             for name in claim.get("experiments", [])
             if name in figures_of and figures_of[name][0] == analysis
             for figures in [figures_of[name][1]]

@@ -36,7 +36,7 @@ import pandas as pd
 
 from lsq import io
 from lsq.power import paired_power
-from lsq.stats import ALPHA, ANALYSES, bootstrap_mean_ci, compare, holm
+from lsq.stats import ALPHA, analyses, bootstrap_mean_ci, compare, holm
 
 # The claims' metrics (lsq.stats summaries): claim 2's, claim 3's two loop measures, and
 # the end of learning (claim 3's "ends worse" rule): the sustained giant swing, or the
@@ -64,8 +64,9 @@ OUTCOMES = (HOLDS, FAILS, INCONCLUSIVE, READING_STILL, BASELINE_STILL)
 def lower_is_better(metric: str, analysis: str | None = None) -> bool:
     """Return whether a smaller value of ``metric`` is better (lsq.stats' Summary) in
     ``analysis``, or in the first analysis that has it."""
-    for name in [analysis] if analysis else list(ANALYSES):
-        for summary in ANALYSES[name].summaries:
+    known = analyses()
+    for name in [analysis] if analysis else list(known):
+        for summary in known[name].summaries:
             if summary.name == metric:
                 return summary.lower_is_better
     raise KeyError(f"{metric!r} is not a summary of analysis {analysis or 'any'!r}")

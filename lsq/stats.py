@@ -36,7 +36,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from lsq import io
+from lsq import io, registry
+from lsq.validation import ConfigError
 
 CONFIDENCE = 0.95
 BOOTSTRAP_SAMPLES = 2000
@@ -220,114 +221,93 @@ def late_slope(column: str, fraction: float) -> Callable[[pd.DataFrame], pd.Seri
 FINAL_FRACTION = 0.1  # the giant swing's "end of learning": the last 10% of episodes
 LATE_FRACTION = 0.25  # the last quarter of episodes, for the slope of the learning curve
 
-BANDIT_SUMMARIES = (
-    Summary("regret", True, at_last("regret")),
-    Summary("accuracy", False, at_last("accuracy"), tested=False),
-)
-# The learning and loop summaries both lockstep domains share: the reward's (first) and the
-# values', the late slope's and the greedy evaluations' (last).
-_LEARNING_SUMMARIES = (
-    Summary("final_reward", False, at_last("reward", FINAL_FRACTION)),
-    Summary("learning_reward", False, learning_mean("reward")),
-    Summary("random_reward", False, random_mean("reward"), tested=False),
-    Summary("gain_over_random", False, gain_over_random("reward"), tested=False),
-)
-_LOOP_SUMMARIES = (
-    Summary("q_change", True, learning_mean("q_change"), tested=False),
-    Summary("late_slope", False, late_slope("reward", LATE_FRACTION), tested=False),
-    Summary("greedy_stagnant", True, last_evaluated("greedy_stagnant")),
-    Summary("greedy_reward", False, last_evaluated("greedy_reward"), tested=False),
-)
-SWING_SUMMARIES = (
-    *_LEARNING_SUMMARIES,
-    Summary("first_swing_episode", True, first_swing_episode),
-    Summary("stagnant_fraction", True, learning_mean("stagnant")),
-    Summary("swinging_at_end", False, at_last("swinging", FINAL_FRACTION), tested=False),
-    Summary("giant_swing_at_end", False, giant_swing_at_end(FINAL_FRACTION)),
-    Summary("first_giant_swing_episode", True, first_giant_swing_episode),
-    *_LOOP_SUMMARIES,
-)
-# dm_control's acrobot (lsq.acrobot): the same learning, loop and greedy summaries; the
-# first success (tip held in the target) in place of the giant swing's rotations.
-ACROBOT_SUMMARIES = (
-    *_LEARNING_SUMMARIES,
-    Summary("first_success_episode", True, first_success_episode),
-    Summary("stagnant_fraction", True, learning_mean("stagnant")),
-    Summary("success_at_end", False, at_last("success", FINAL_FRACTION)),
-    *_LOOP_SUMMARIES,
-    Summary("greedy_success", False, last_evaluated("greedy_success"), tested=False),
-)
-# The standard tasks with a goal (gymnasium's Acrobot-v1, dm_control's cartpole swing-up):
-# the acrobot's summaries, and the success rate over the last 10 episodes (the
-# learnability criterion's, docs/acrobot_v1.md); Acrobot-v1 adds its episodes' lengths.
 SUCCESS_WINDOW = 10
-GOAL_SUMMARIES = (
-    *ACROBOT_SUMMARIES,
-    Summary("success_last_10", False, at_last_episodes("success", SUCCESS_WINDOW), tested=False),
-)
-EPISODIC_SUMMARIES = (
-    *GOAL_SUMMARIES,
-    Summary("learning_steps", True, learning_mean("steps"), tested=False),
-    Summary("final_steps", True, at_last("steps", FINAL_FRACTION), tested=False),
-)
-# The analysis of a task whose episodes end early (Acrobot-v1, any gymnasium environment).
-EPISODIC_ANALYSIS = Analysis(
-    "episode",
-    ("steps", "reward", "success", "stagnant", "q_change"),
-    EPISODIC_SUMMARIES,
-    False,
-    "problem",
-    sparse_curves=("greedy_stagnant", "greedy_success"),
-)
-ANALYSES = {
-    "bandit": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "problem"),
-    "bandit_grid": Analysis("step", ("regret", "accuracy"), BANDIT_SUMMARIES, True, "experiment"),
-    "swing": Analysis(
-        "episode",
-        ("reward", "rotations", "stagnant", "q_change"),
-        SWING_SUMMARIES,
-        False,
-        "problem",
-        sparse_curves=("giant_swing", "greedy_stagnant", "greedy_giant_swing"),
-    ),
-    "swing_sensitivity": Analysis("episode", ("reward",), SWING_SUMMARIES, False, "experiment"),
-    "acrobot": Analysis(
-        "episode",
-        ("reward", "success", "stagnant", "q_change"),
-        ACROBOT_SUMMARIES,
-        False,
-        "problem",
-        sparse_curves=("greedy_stagnant", "greedy_success"),
-    ),
-    # Acrobot-v1: the learning curve is steps per episode, as Sutton and Barto plot it
-    "acrobot_v1": EPISODIC_ANALYSIS,
-    # any gymnasium environment (task=gymnasium, lsq.gym_task): Acrobot-v1's analysis, the
-    # learning curve in steps per episode (an episode's length is the task's measure of it)
-    "gymnasium": EPISODIC_ANALYSIS,
-    "cartpole": Analysis(
-        "episode",
-        ("reward", "success", "stagnant", "q_change"),
-        GOAL_SUMMARIES,
-        False,
-        "problem",
-        sparse_curves=("greedy_stagnant", "greedy_success"),
-    ),
-    # equal tuning (lsq.tuning): every candidate's summaries; no target, so no tests
-    "swing_tuning": Analysis("episode", ("reward",), SWING_SUMMARIES, False, "experiment"),
-    # the same on any lockstep task: the summaries every domain's table has
-    "task_tuning": Analysis("episode", ("reward",), _LEARNING_SUMMARIES, False, "experiment"),
-    # swing_sensitivity on any lockstep task (claim 4 on the standard tasks): the same
-    # summaries; the random level (random_reward) is claim 4's relative range's zero
-    "task_sensitivity": Analysis("episode", ("reward",), _LEARNING_SUMMARIES, False, "experiment"),
-    # robustness (lsq.robustness): LS-Q variants x domain variants against the tuned
-    # baselines, paired by trial there (same seed, same random first episode)
-    "swing_robustness": Analysis("episode", ("reward",), SWING_SUMMARIES, True, "experiment"),
-    # the same on the standard tasks, with their goal's summaries
-    "acrobot_v1_robustness": Analysis(
-        "episode", ("steps", "reward"), EPISODIC_SUMMARIES, True, "experiment"
-    ),
-    "cartpole_robustness": Analysis("episode", ("reward",), GOAL_SUMMARIES, True, "experiment"),
+# Every per-trial summary, by name (a task's analysis names the ones it has, lsq.registry).
+SUMMARIES = {
+    summary.name: summary
+    for summary in (
+        # the bandits'
+        Summary("regret", True, at_last("regret")),
+        Summary("accuracy", False, at_last("accuracy"), tested=False),
+        # the learning summaries of every lockstep domain (the reward's)
+        Summary("final_reward", False, at_last("reward", FINAL_FRACTION)),
+        Summary("learning_reward", False, learning_mean("reward")),
+        Summary("random_reward", False, random_mean("reward"), tested=False),
+        Summary("gain_over_random", False, gain_over_random("reward"), tested=False),
+        # the giant swing's rotations
+        Summary("first_swing_episode", True, first_swing_episode),
+        Summary("stagnant_fraction", True, learning_mean("stagnant")),
+        Summary("swinging_at_end", False, at_last("swinging", FINAL_FRACTION), tested=False),
+        Summary("giant_swing_at_end", False, giant_swing_at_end(FINAL_FRACTION)),
+        Summary("first_giant_swing_episode", True, first_giant_swing_episode),
+        # the loops': the values', the late slope's and the greedy evaluations'
+        Summary("q_change", True, learning_mean("q_change"), tested=False),
+        Summary("late_slope", False, late_slope("reward", LATE_FRACTION), tested=False),
+        Summary("greedy_stagnant", True, last_evaluated("greedy_stagnant")),
+        Summary("greedy_reward", False, last_evaluated("greedy_reward"), tested=False),
+        # a goal's: the first success (tip held in the target), the success rate at the
+        # end and over the last 10 episodes (the learnability criterion's,
+        # docs/acrobot_v1.md)
+        Summary("first_success_episode", True, first_success_episode),
+        Summary("success_at_end", False, at_last("success", FINAL_FRACTION)),
+        Summary("greedy_success", False, last_evaluated("greedy_success"), tested=False),
+        Summary(
+            "success_last_10", False, at_last_episodes("success", SUCCESS_WINDOW), tested=False
+        ),
+        # episodes that end early: their lengths
+        Summary("learning_steps", True, learning_mean("steps"), tested=False),
+        Summary("final_steps", True, at_last("steps", FINAL_FRACTION), tested=False),
+    )
 }
+
+
+def summaries_named(names: tuple[str, ...]) -> tuple[Summary, ...]:
+    """Return the summaries ``names`` of ``SUMMARIES``, in order."""
+    unknown = [name for name in names if name not in SUMMARIES]
+    if unknown:
+        raise ValueError(f"summaries {unknown} are not among lsq.stats.SUMMARIES")
+    return tuple(SUMMARIES[name] for name in names)
+
+
+BANDIT_SUMMARIES = summaries_named(("regret", "accuracy"))
+SWING_SUMMARIES = summaries_named(registry.task("giant_swing").analyses[0].summaries)
+
+
+@functools.lru_cache(maxsize=8)
+def _analyses(specs: tuple[registry.AnalysisSpec, ...]) -> dict[str, Analysis]:
+    return {
+        spec.name: Analysis(
+            spec.time,
+            spec.curves,
+            summaries_named(spec.summaries),
+            spec.paired,
+            spec.holm_family,
+            sparse_curves=spec.sparse_curves,
+        )
+        for spec in specs
+    }
+
+
+def analyses() -> dict[str, Analysis]:
+    """Return {name: Analysis} of every analysis that ``lsq.registry`` declares (each
+    task's, then the shared ones; also the module attribute ``ANALYSES``)."""
+    return _analyses(tuple(registry.analyses().values()))
+
+
+def check_analysis(name, where: str) -> None:
+    """Raise ConfigError if ``name`` is no analysis (naming its new name if renamed)."""
+    message = registry.renamed("analysis", name, registry.RENAMED_ANALYSES)
+    if message:
+        raise ConfigError(f"{where}: {message}")
+    known = analyses()
+    if name not in known:
+        raise ConfigError(f"{where}: analysis={name!r} is not one of {sorted(known)}")
+
+
+def __getattr__(name: str):
+    if name == "ANALYSES":
+        return analyses()
+    raise AttributeError(f"module 'lsq.stats' has no attribute {name!r}")
 
 
 @functools.lru_cache(maxsize=8)
@@ -611,9 +591,8 @@ def analyse(
     table: pd.DataFrame, analysis_name: str, target: str | list[str]
 ) -> dict[str, pd.DataFrame]:
     """Return the curves, finals and tests tables of one experiment."""
-    if analysis_name not in ANALYSES:
-        raise ValueError(f"analysis={analysis_name!r} is not one of {sorted(ANALYSES)}")
-    analysis = ANALYSES[analysis_name]
+    check_analysis(analysis_name, "lsq.stats")
+    analysis = analyses()[analysis_name]
     required = {"problem", "condition", "trial", analysis.time, *analysis.curves}
     missing = required - set(table.columns)
     if missing:
@@ -636,7 +615,7 @@ def analyse(
 def main(argv: list[str] | None = None) -> None:
     """Command line: statistics of one experiment."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--analysis", required=True, choices=sorted(ANALYSES))
+    parser.add_argument("--analysis", required=True, choices=sorted(analyses()))
     parser.add_argument("--target", default="", help="a condition, or several: a,b")
     parser.add_argument("--outdir", required=True)
     parser.add_argument("table")

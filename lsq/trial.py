@@ -20,24 +20,32 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from lsq import config as lsq_config
-from lsq import io, seeding
+from lsq import io, registry, seeding
 from lsq.validation import ConfigError
 
 log = logging.getLogger("lsq.trial")
 
-# The simulator of each task: a module exposing run_chunk(task, agent, seeds, trial_ids, ...)
-# and, where chunks can share one simulation, run_chunks([(task, agent, seeds, trial_ids)]).
-# The lockstep domains (lsq.engine.DOMAINS) share one simulator, the TD learning loop.
-SIMULATORS = {
-    "bandit": "lsq.bandits.simulate",
-    "giant_swing": "lsq.td.learn",
-    "acrobot": "lsq.td.learn",
-    "cartpole": "lsq.td.learn",
-    "acrobot_v1": "lsq.td.learn",
-    "gymnasium": "lsq.td.learn",
-}
-# The tasks whose simulator takes MuJoCo's thread count.
-THREADED = ("giant_swing", "acrobot", "cartpole")
+
+def simulators() -> dict[str, str]:
+    """Return {task name: its simulator}, a module exposing run_chunk(task, agent, seeds,
+    trial_ids, ...) and, where chunks can share one simulation, run_chunks([(task, agent,
+    seeds, trial_ids)]) (``lsq.registry``; the lockstep domains share one, the TD
+    learning loop; also the module attribute ``SIMULATORS``)."""
+    return {name: spec.simulator for name, spec in registry.tasks().items()}
+
+
+def threaded() -> tuple[str, ...]:
+    """Return the tasks whose simulator takes MuJoCo's thread count (``THREADED``)."""
+    return tuple(name for name, spec in registry.tasks().items() if spec.threaded)
+
+
+def __getattr__(name: str):
+    if name == "SIMULATORS":
+        return simulators()
+    if name == "THREADED":
+        return threaded()
+    raise AttributeError(f"module 'lsq.trial' has no attribute {name!r}")
+
 
 LABELS = ("experiment", "problem", "condition")
 
@@ -62,11 +70,11 @@ def run_many(cfgs: list[DictConfig]) -> list[pd.DataFrame]:
     trials = [lsq_config.to_trial(cfg) for cfg in cfgs]
     tables: list[pd.DataFrame | None] = [None] * len(trials)
     for name in dict.fromkeys(trial.task.name for trial in trials):
-        simulator = importlib.import_module(SIMULATORS[name])
+        simulator = importlib.import_module(registry.task(name).simulator)
         mine = [i for i, trial in enumerate(trials) if trial.task.name == name]
         items = [chunk_of(trials[i]) for i in mine]
         kwargs = {"progress": trials[mine[0]].progress}
-        if name in THREADED:
+        if registry.task(name).threaded:
             kwargs["threads"] = trials[mine[0]].threads
         if hasattr(simulator, "run_chunks"):
             results = simulator.run_chunks(items, **kwargs)

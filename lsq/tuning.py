@@ -28,12 +28,12 @@ import pandas as pd
 import yaml
 
 from lsq import io
-from lsq.stats import ANALYSES, bootstrap_mean_ci
+from lsq.stats import analyses, bootstrap_mean_ci
 
 
 def lower_is_better(analysis: str, metric: str) -> bool:
     """Return whether a smaller value of ``metric`` is better (its Summary's direction)."""
-    for summary in ANALYSES[analysis].summaries:
+    for summary in analyses()[analysis].summaries:
         if summary.name == metric:
             return summary.lower_is_better
     raise KeyError(f"{metric!r} is not a summary of analysis {analysis!r}")

@@ -114,7 +114,6 @@ def test_bad_condition_name_is_refused(config, schema, name):
         (("experiments", "bandit", "scales", "smoke", "trials"), -3),
         (("experiments", "bandit", "seed"), -1),
         (("scale",), "huge"),
-        (("experiments", "bandit", "analysis"), "unknown"),
         (("experiments", "bandit", "conditions", "ls"), ["agent=ls; rm -rf /"]),
     ],
 )
@@ -126,6 +125,15 @@ def test_schema_refuses_bad_values(config, schema, path, value):
     node[path[-1]] = value
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate(bad, schema)
+
+
+def test_plan_refuses_an_unknown_analysis(config):
+    """The analyses are the tasks' declarations (lsq.registry), so the plan checks them,
+    not the schema (tests/test_registry.py: a renamed one is named with its new name)."""
+    bad = copy.deepcopy(config)
+    bad["experiments"]["bandit"]["analysis"] = "unknown"
+    with pytest.raises(ConfigError, match="experiment 'bandit': analysis='unknown' is not one"):
+        Plan(bad, "smoke", validate=False)
 
 
 def test_shipped_config_is_valid(config, schema, tmp_path):

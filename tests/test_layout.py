@@ -53,6 +53,7 @@ LAYERS = (
             "lsq.io",
             "lsq.precision",
             "lsq.palette",
+            "lsq.registry",
         ),
     ),  # fmt: skip
     (

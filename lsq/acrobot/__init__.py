@@ -9,5 +9,36 @@ Its calibration is a study, ``lsq.studies.acrobot_calibration``.  See docs/acrob
 """
 
 from lsq.acrobot.config import AcrobotTaskConfig
+from lsq.registry import (
+    GOAL_CURVES,
+    GOAL_FIGURES,
+    GREEDY_GOAL_CURVES,
+    SUCCESS_SUMMARIES,
+    AnalysisSpec,
+    TaskSpec,
+)
+
+TASK = TaskSpec(
+    name="acrobot",
+    schema="lsq.acrobot.config",
+    family="lsq.td.config",
+    simulator="lsq.td.learn",
+    engine="lsq.acrobot.engine",
+    threaded=True,
+    analyses=(
+        AnalysisSpec(
+            "acrobot",
+            "episode",
+            GOAL_CURVES,
+            SUCCESS_SUMMARIES,
+            False,
+            "problem",
+            "goal_task",
+            sparse_curves=GREEDY_GOAL_CURVES,
+            figure_names=GOAL_FIGURES,
+            levelled=True,
+        ),
+    ),
+)
 
 __all__ = ["AcrobotTaskConfig"]

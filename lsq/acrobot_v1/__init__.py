@@ -9,5 +9,28 @@ See docs/acrobot_v1.md.
 """
 
 from lsq.acrobot_v1.config import AcrobotV1TaskConfig
+from lsq.registry import EPISODIC_SUMMARIES, SPECIFICATION_FIGURES, AnalysisSpec, TaskSpec
+
+# Its main experiment's analysis is the shared ``episodic`` one (lsq.registry).
+TASK = TaskSpec(
+    name="acrobot_v1",
+    schema="lsq.acrobot_v1.config",
+    family="lsq.td.config",
+    simulator="lsq.td.learn",
+    engine="lsq.acrobot_v1.engine",
+    analyses=(
+        # robustness (lsq.robustness), paired by trial there
+        AnalysisSpec(
+            "acrobot_v1_robustness",
+            "episode",
+            ("steps", "reward"),
+            EPISODIC_SUMMARIES,
+            True,
+            "experiment",
+            "robustness",
+            figure_names=SPECIFICATION_FIGURES,
+        ),
+    ),
+)
 
 __all__ = ["AcrobotV1TaskConfig"]

@@ -10,5 +10,55 @@ discrete forces, the tabular state (``discretise``), the protocol and the succes
 """
 
 from lsq.cartpole.config import CartpoleTaskConfig
+from lsq.registry import (
+    GOAL_CURVES,
+    GOAL_FIGURES,
+    GOAL_SUMMARIES,
+    GREEDY_GOAL_CURVES,
+    SPECIFICATION_FIGURES,
+    AnalysisSpec,
+    TaskSpec,
+)
+
+TASK = TaskSpec(
+    name="cartpole",
+    schema="lsq.cartpole.config",
+    family="lsq.td.config",
+    simulator="lsq.td.learn",
+    engine="lsq.cartpole.engine",
+    threaded=True,
+    analyses=(
+        AnalysisSpec(
+            "cartpole",
+            "episode",
+            GOAL_CURVES,
+            GOAL_SUMMARIES,
+            False,
+            "problem",
+            "goal_task",
+            sparse_curves=GREEDY_GOAL_CURVES,
+            figure_names=GOAL_FIGURES,
+            levelled=True,
+        ),
+        # robustness (lsq.robustness), paired by trial there
+        AnalysisSpec(
+            "cartpole_robustness",
+            "episode",
+            ("reward",),
+            GOAL_SUMMARIES,
+            True,
+            "experiment",
+            "robustness",
+            figure_names=SPECIFICATION_FIGURES,
+        ),
+    ),
+    deciding={
+        "swing_learns_faster": (("cartpole", "learning_curve"),),
+        "swing_avoids_stagnant_loops": (
+            ("cartpole", "stagnant_loops"),
+            ("cartpole", "first_success"),
+        ),
+    },
+)
 
 __all__ = ["CartpoleTaskConfig"]

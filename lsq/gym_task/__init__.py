@@ -11,5 +11,15 @@ and actions (``tests/test_gym_task.py``).  See docs/gymnasium.md.
 """
 
 from lsq.gym_task.config import GymTaskConfig
+from lsq.registry import TaskSpec
+
+# Its analysis is the shared ``episodic`` one (lsq.registry).
+TASK = TaskSpec(
+    name="gymnasium",
+    schema="lsq.gym_task.config",
+    family="lsq.td.config",
+    simulator="lsq.td.learn",
+    engine="lsq.gym_task.engine",
+)
 
 __all__ = ["GymTaskConfig"]

@@ -4,7 +4,81 @@
 config (``lsq.swing.config``) does not pay for importing dm_control and MuJoCo.
 """
 
+from lsq.registry import LEARNING_SUMMARIES, LOOP_SUMMARIES, AnalysisSpec, TaskSpec
 from lsq.swing.config import GiantSwingTaskConfig
+
+# The giant swing's summaries: the learning ones, its rotations' and the loops'.
+SWING_SUMMARIES = (
+    *LEARNING_SUMMARIES,
+    "first_swing_episode",
+    "stagnant_fraction",
+    "swinging_at_end",
+    "giant_swing_at_end",
+    "first_giant_swing_episode",
+    *LOOP_SUMMARIES,
+)
+TASK = TaskSpec(
+    name="giant_swing",
+    schema="lsq.swing.config",
+    family="lsq.td.config",
+    simulator="lsq.td.learn",
+    engine="lsq.swing.engine",
+    threaded=True,
+    analyses=(
+        AnalysisSpec(
+            "swing",
+            "episode",
+            ("reward", "rotations", "stagnant", "q_change"),
+            SWING_SUMMARIES,
+            False,
+            "problem",
+            "swing",
+            sparse_curves=("giant_swing", "greedy_stagnant", "greedy_giant_swing"),
+            figure_names=(
+                "learning_curve",
+                "first_swing",
+                "stagnant_loops",
+                "filmstrip",
+                "phase_portrait",
+            ),
+            per_condition=("motion_{}.gif", "reward_{}.png"),
+            trajectories=True,
+            levelled=True,
+        ),
+        AnalysisSpec(
+            "swing_sensitivity",
+            "episode",
+            ("reward",),
+            SWING_SUMMARIES,
+            False,
+            "experiment",
+            "sensitivity",
+            figure_names=("sensitivity_final_reward", "sensitivity_learning_reward"),
+            levelled=True,
+        ),
+        # equal tuning (lsq.tuning): every candidate's summaries; no target, so no tests
+        AnalysisSpec(
+            "swing_tuning", "episode", ("reward",), SWING_SUMMARIES, False, "experiment", "tuning"
+        ),
+        # robustness (lsq.robustness): LS-Q variants x domain variants against the tuned
+        # baselines, paired by trial there (same seed, same random first episode)
+        AnalysisSpec(
+            "swing_robustness",
+            "episode",
+            ("reward",),
+            SWING_SUMMARIES,
+            True,
+            "experiment",
+            "robustness",
+            figure_names=("specification_curve_learning_reward",),
+        ),
+    ),
+    deciding={
+        "swing_learns_faster": (("swing", "learning_curve"),),
+        "swing_avoids_stagnant_loops": (("swing", "stagnant_loops"), ("swing", "giant_swing")),
+        "swing_needs_no_tuning": (("swing_sensitivity", "sensitivity_final_reward"),),
+    },
+)
 
 __all__ = ["GiantSwingTaskConfig", "load", "posture_targets"]
 

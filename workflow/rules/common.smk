@@ -40,9 +40,8 @@ PRIORITY = {
     "swing_robustness": 1,
     "acrobot_v1_robustness": 1,
     "cartpole_robustness": 1,
-    "acrobot_v1": 1,
+    "episodic": 1,
     "cartpole": 1,
-    "gymnasium": 1,
 }
 
 

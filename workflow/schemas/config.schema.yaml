@@ -93,9 +93,10 @@ properties:
       properties:
         description: {type: string}
         analysis:
-          enum: [bandit, bandit_grid, swing, swing_sensitivity, swing_tuning, swing_robustness, acrobot,
-            acrobot_v1, cartpole, task_tuning, task_sensitivity, acrobot_v1_robustness,
-            cartpole_robustness, gymnasium]
+          type: string
+          description: >-
+            how its results are analysed: an analysis of lsq.registry (each task's, and the
+            shared episodic, task_tuning, task_sensitivity), checked by lsq.plan
         seed: {type: integer, minimum: 0}
         target:
           description: the condition (or conditions) compared against every other one
