@@ -679,7 +679,7 @@ claims:
   ls_q_learns_faster:
     statement: LS-Q learns the giant swing faster than Q-learning (reward per 1000 steps over time).
     task: giant swing
-    judge: swing_learns_faster
+    judge: learns_faster
     experiments: [swing]
     target: ls_q
     baselines: [q_egreedy, q_softmax]  # the paper's "Q-learning": both selection rules
@@ -689,7 +689,7 @@ claims:
       Q-learning's values fluctuate and its policy gets caught in stagnant loops; LS-Q
       avoids or escapes them (fraction of trials stuck, time to first giant swing).
     task: giant swing
-    judge: swing_avoids_stagnant_loops
+    judge: avoids_stagnant_loops
     experiments: [swing]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
@@ -697,7 +697,7 @@ claims:
   ls_q_needs_no_tuning:
     statement: LS-Q performs well without parameter tuning (sensitivity over alpha, gamma, bins).
     task: giant swing
-    judge: swing_needs_no_tuning
+    judge: needs_no_tuning
     experiments: [swing_sensitivity, swing_bins]
     target: ls_q
     baseline: q_egreedy
@@ -714,7 +714,7 @@ claims:
       LS-Q learns the giant swing faster than Q-learning, each with its configuration from
       equal tuning (swing_tuning).
     task: giant swing
-    judge: swing_learns_faster
+    judge: learns_faster
     experiments: [swing]
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
@@ -724,7 +724,7 @@ claims:
       Q-learning gets caught in stagnant loops and LS-Q avoids or escapes them, each with its
       configuration from equal tuning (swing_tuning).
     task: giant swing
-    judge: swing_avoids_stagnant_loops
+    judge: avoids_stagnant_loops
     experiments: [swing]
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
@@ -738,7 +738,7 @@ claims:
     statement: LS-Q learns faster than Q-learning on gymnasium's Acrobot-v1 (steps to the goal per episode).
     family: ls_q_learns_faster
     task: Acrobot-v1
-    judge: swing_learns_faster
+    judge: learns_faster
     experiments: [acrobot_v1]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
@@ -750,7 +750,7 @@ claims:
       gymnasium's Acrobot-v1 (fraction of trials stuck, time to first success).
     family: ls_q_avoids_stagnant_loops
     task: Acrobot-v1
-    judge: swing_avoids_stagnant_loops
+    judge: avoids_stagnant_loops
     experiments: [acrobot_v1]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
@@ -762,7 +762,7 @@ claims:
       configuration from equal tuning on that task (acrobot_v1_tuning).
     family: ls_q_learns_faster_tuned
     task: Acrobot-v1
-    judge: swing_learns_faster
+    judge: learns_faster
     experiments: [acrobot_v1]
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
@@ -774,7 +774,7 @@ claims:
       gymnasium's Acrobot-v1, each with its configuration from equal tuning on that task.
     family: ls_q_avoids_stagnant_loops_tuned
     task: Acrobot-v1
-    judge: swing_avoids_stagnant_loops
+    judge: avoids_stagnant_loops
     experiments: [acrobot_v1]
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
@@ -784,7 +784,7 @@ claims:
     statement: LS-Q learns faster than Q-learning on dm_control's cartpole swing-up (dense reward per episode).
     family: ls_q_learns_faster
     task: cartpole swing-up
-    judge: swing_learns_faster
+    judge: learns_faster
     experiments: [cartpole]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
@@ -796,7 +796,7 @@ claims:
       dm_control's cartpole swing-up (fraction of trials stuck, time to first success).
     family: ls_q_avoids_stagnant_loops
     task: cartpole swing-up
-    judge: swing_avoids_stagnant_loops
+    judge: avoids_stagnant_loops
     experiments: [cartpole]
     target: ls_q
     baselines: [q_egreedy, q_softmax]
@@ -808,7 +808,7 @@ claims:
       configuration from equal tuning on that task (cartpole_tuning).
     family: ls_q_learns_faster_tuned
     task: cartpole swing-up
-    judge: swing_learns_faster
+    judge: learns_faster
     experiments: [cartpole]
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
@@ -820,7 +820,7 @@ claims:
       dm_control's cartpole swing-up, each with its configuration from equal tuning on that task.
     family: ls_q_avoids_stagnant_loops_tuned
     task: cartpole swing-up
-    judge: swing_avoids_stagnant_loops
+    judge: avoids_stagnant_loops
     experiments: [cartpole]
     target: ls_q_tuned
     baselines: [q_egreedy_tuned, q_softmax_tuned]
@@ -834,7 +834,7 @@ claims:
       over alpha, gamma, bins).
     family: ls_q_needs_no_tuning
     task: Acrobot-v1
-    judge: swing_needs_no_tuning
+    judge: needs_no_tuning
     experiments: [acrobot_v1_sensitivity, acrobot_v1_bins]
     target: ls_q
     baseline: q_egreedy
@@ -848,7 +848,7 @@ claims:
       (sensitivity over alpha, gamma, bins).
     family: ls_q_needs_no_tuning
     task: cartpole swing-up
-    judge: swing_needs_no_tuning
+    judge: needs_no_tuning
     experiments: [cartpole_sensitivity, cartpole_bins]
     target: ls_q
     baseline: q_egreedy

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pandas as pd
 
-from lsq import precision
+from lsq import precision, registry
 
 SIGNIFICANCE = 0.05
 
@@ -194,7 +194,7 @@ def first_metric(claim: dict) -> str:
     return claim.get("first", "first_swing_episode")
 
 
-def _swing_tests(claim: dict, evidence: dict[str, Evidence]) -> pd.DataFrame:
+def _learning_tests(claim: dict, evidence: dict[str, Evidence]) -> pd.DataFrame:
     frames = [
         evidence[n].tests.assign(experiment=n)
         for n in claim["experiments"]
@@ -243,7 +243,7 @@ def levelling(final: pd.DataFrame, conditions: list[str] | None = None) -> str:
     )
 
 
-def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
+def learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Judge 'target learns the giant swing faster than baseline'.
 
     Rule: learning speed is the mean reward per episode over all learning episodes
@@ -252,7 +252,7 @@ def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     learning_reward not significantly higher, but the first giant swing significantly
     earlier or final_reward significantly higher; does not replicate: otherwise.
     """
-    tests = _swing_tests(claim, evidence)
+    tests = _learning_tests(claim, evidence)
     target, baseline = claim["target"], claim["baseline"]
     if tests.empty:
         return Verdict(NOT_RUN, "No comparison of these conditions was found.", "—")
@@ -277,7 +277,7 @@ def swing_learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     )
     if outcome:
         summary += f" Sustained giant swing (not part of the rule), means: {outcome}."
-    return Verdict(verdict, summary, _rule(swing_learns_faster), pd.DataFrame([auc, final, first]))
+    return Verdict(verdict, summary, _rule(learns_faster), pd.DataFrame([auc, final, first]))
 
 
 # The two measures of being stuck (lsq.stats summaries), and how the verdicts name them.
@@ -287,7 +287,7 @@ STAGNANT_MEASURES = {
 }
 
 
-def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
+def avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Judge 'baseline gets caught in stagnant loops; target avoids or escapes them'.
 
     Rule: being stuck is measured two ways (lsq.metrics' detector): stagnant_fraction,
@@ -301,7 +301,7 @@ def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> V
     significantly sooner; does not replicate: otherwise (including when the baseline
     shows no loops on either measure).
     """
-    tests = _swing_tests(claim, evidence)
+    tests = _learning_tests(claim, evidence)
     target, baseline = claim["target"], claim["baseline"]
     first_name = first_metric(claim)
     measured = {
@@ -353,7 +353,7 @@ def swing_avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> V
     context = _context(finals, [target, baseline], CONTEXT_SUMMARIES)
     if context:
         summary += f" For context (not part of the rule), means: {context}."
-    return Verdict(verdict, summary, _rule(swing_avoids_stagnant_loops), pd.DataFrame(rows))
+    return Verdict(verdict, summary, _rule(avoids_stagnant_loops), pd.DataFrame(rows))
 
 
 # Where the target ends worse than the baseline, claim 3 cannot replicate (its rule).
@@ -423,7 +423,7 @@ def _range_text(name: str, value: float, best: float, level: float) -> str:
     )
 
 
-def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
+def needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Judge 'target performs well without parameter tuning' on the sensitivity sweeps.
 
     Rule: over every swept setting (alpha x gamma, state bins), (a) the target's
@@ -509,7 +509,7 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
             NO_BASELINE_LEARNING,
             " ".join(texts) + f" In no sweep does {baseline} learn at more than half of the "
             "settings, so no sweep can show whether the target needs tuning.",
-            _rule(swing_needs_no_tuning),
+            _rule(needs_no_tuning),
             details.drop(columns=["a", "b", "gate", "informative"]),
         )
     counted = details[details["informative"]]
@@ -544,7 +544,7 @@ def swing_needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict
     if c is not None:
         shown = gains.drop(columns=["tuned_values", "default_values"])
         details = pd.concat([details, shown], ignore_index=True)
-    return Verdict(verdict, summary, _rule(swing_needs_no_tuning), details)
+    return Verdict(verdict, summary, _rule(needs_no_tuning), details)
 
 
 def tuning_gains(claim: dict, evidence: dict[str, Evidence]) -> pd.DataFrame:
@@ -833,11 +833,17 @@ def standardised(effects: pd.DataFrame, evidence: dict[str, Evidence]) -> pd.Dat
 JUDGES: dict[str, Callable[[dict, dict[str, Evidence]], Verdict]] = {
     "not_run": not_run,
     "bandit_target_vs_baseline": bandit_target_vs_baseline,
-    "swing_learns_faster": only_if_the_target_learns(against_each_baseline(swing_learns_faster)),
-    "swing_avoids_stagnant_loops": only_if_the_target_learns(
-        against_each_baseline(swing_avoids_stagnant_loops)
+    "learns_faster": only_if_the_target_learns(against_each_baseline(learns_faster)),
+    "avoids_stagnant_loops": only_if_the_target_learns(
+        against_each_baseline(avoids_stagnant_loops)
     ),
-    "swing_needs_no_tuning": swing_needs_no_tuning,
+    "needs_no_tuning": needs_no_tuning,
+}
+# Old judge name -> its new one (a config naming the old one is refused with the new).
+RENAMED_JUDGES = {
+    "swing_learns_faster": "learns_faster",
+    "swing_avoids_stagnant_loops": "avoids_stagnant_loops",
+    "swing_needs_no_tuning": "needs_no_tuning",
 }
 
 
@@ -869,6 +875,8 @@ def judge(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     """Return the verdict of ``claim`` by its named judge (on its ``problem``, if it names
     one: ``on_problem``)."""
     name = claim.get("judge", "not_run")
+    if renamed := registry.renamed("judge", name, RENAMED_JUDGES):
+        raise ValueError(renamed)
     if name not in JUDGES:
         raise ValueError(f"claim judge {name!r} is not one of {sorted(JUDGES)}")
     evidence = on_problem(claim, evidence)
@@ -892,7 +900,7 @@ def robustness(claim: dict, evidence: dict[str, Evidence], verdict: Verdict) -> 
     if verdict.verdict == NOT_RUN:
         return None
     judge_name = claim.get("judge")
-    if judge_name == "swing_needs_no_tuning":
+    if judge_name == "needs_no_tuning":
         details = verdict.details
         if details.empty or "settings" not in details:
             return None

@@ -21,6 +21,7 @@ from typing import Any
 
 import yaml
 
+from lsq import registry
 from lsq.validation import ConfigError
 
 # Names become directory names and Hydra override values: keep them to a safe alphabet.
@@ -527,10 +528,13 @@ class Plan:
     def check_claims(self) -> None:
         """Raise ConfigError if a claim names an unknown judge, experiment, condition or
         family (lsq.claims.check_families)."""
-        from lsq.claims import JUDGES, check_families
+        from lsq.claims import JUDGES, RENAMED_JUDGES, check_families
 
         for name, claim in (self.config.get("claims") or {}).items():
             where = f"claim {name!r}"
+            renamed = registry.renamed("judge", claim.get("judge"), RENAMED_JUDGES)
+            if renamed:
+                raise ConfigError(f"{where}: {renamed}")
             if claim.get("judge") not in JUDGES:
                 raise ConfigError(
                     f"{where}: judge={claim.get('judge')!r} is not one of {sorted(JUDGES)}"

@@ -17,7 +17,7 @@ the names.  The packages are imported on first use (``tasks``), by name.
 
 Analyses that apply to any task (``SHARED_ANALYSES``: ``episodic``, ``task_tuning``,
 ``task_sensitivity``) are declared here; an analysis or judge that was renamed is refused
-with its new name (``RENAMED_ANALYSES``).
+with its new name (``RENAMED_ANALYSES``; the judges' in ``lsq.claims``).
 """
 
 from __future__ import annotations
@@ -149,9 +149,9 @@ SHARED_ANALYSES = (
     ),
 )
 SHARED_DECIDING = {
-    "swing_learns_faster": (("episodic", "learning_curve"),),
-    "swing_avoids_stagnant_loops": (("episodic", "stagnant_loops"), ("episodic", "first_success")),
-    "swing_needs_no_tuning": (("task_sensitivity", "sensitivity_final_reward"),),
+    "learns_faster": (("episodic", "learning_curve"),),
+    "avoids_stagnant_loops": (("episodic", "stagnant_loops"), ("episodic", "first_success")),
+    "needs_no_tuning": (("task_sensitivity", "sensitivity_final_reward"),),
 }
 # Old analysis name -> its new one (a config naming the old one is refused with the new).
 RENAMED_ANALYSES = {"gymnasium": "episodic", "acrobot_v1": "episodic"}
@@ -206,8 +206,8 @@ def deciding() -> dict[str, tuple[tuple[str, str], ...]]:
 
 
 def renamed(kind: str, name, renames: dict[str, str]) -> str:
-    """Return the sentence that refuses the old ``kind`` name ``name`` ("analysis
-    'gymnasium' was renamed 'episodic'"), or '' if it was not renamed."""
+    """Return the sentence that refuses the old ``kind`` name ``name`` ("judge
+    'swing_learns_faster' was renamed 'learns_faster'"), or '' if it was not renamed."""
     if isinstance(name, str) and name in renames:
         return f"{kind} {name!r} was renamed {renames[name]!r}"
     return ""

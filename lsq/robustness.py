@@ -204,8 +204,8 @@ def _avoids_loops(rows: dict[str, pd.Series]) -> str:
 
 # judge (lsq.claims) -> how one specification decides the claim, once both sides learn.
 RULES = {
-    "swing_learns_faster": _learns_faster,
-    "swing_avoids_stagnant_loops": _avoids_loops,
+    "learns_faster": _learns_faster,
+    "avoids_stagnant_loops": _avoids_loops,
 }
 _CAUSES = (
     "; the reading does not learn where its gain over the random level has a 95% CI "
@@ -213,13 +213,13 @@ _CAUSES = (
     "(a negative control of the task variant: reported, not counted)"
 )
 RULE_TEXT = {
-    "swing_learns_faster": (
+    "learns_faster": (
         "where the variant and a tuned baseline learn (gain over the random level, 95% CI "
         "above zero), a specification holds where the variant's learning_reward is "
         "significantly above the best tuned Q-learning's, fails where significantly below, "
         "and is inconclusive otherwise" + _CAUSES
     ),
-    "swing_avoids_stagnant_loops": (
+    "avoids_stagnant_loops": (
         "where the variant and a tuned baseline learn, a specification holds where the "
         "variant is significantly less stuck than the best tuned Q-learning on at least one "
         "loop measure (stagnant_fraction, greedy_stagnant), significantly more stuck on "

@@ -21,9 +21,9 @@ from lsq import claims, precision
 # judge -> the metrics its rule decides on, in the order the headline gives them.
 DECISIVE = {
     "bandit_target_vs_baseline": ("regret",),
-    "swing_learns_faster": ("learning_reward",),
-    "swing_avoids_stagnant_loops": ("greedy_stagnant", "stagnant_fraction"),
-    "swing_needs_no_tuning": ("final_reward",),
+    "learns_faster": ("learning_reward",),
+    "avoids_stagnant_loops": ("greedy_stagnant", "stagnant_fraction"),
+    "needs_no_tuning": ("final_reward",),
 }
 # How the headline and the forest plot name a metric.
 METRIC_NAMES = {
@@ -184,7 +184,7 @@ def summarise(
     if judge == "bandit_target_vs_baseline":
         effects, text = _bandit(claim, rows, set(drawn))
         rows = rows[rows["arms"] == 2]
-    elif judge == "swing_needs_no_tuning":
+    elif judge == "needs_no_tuning":
         effects, text = _no_tuning(claim, rows)
     else:
         effects = _per_baseline(rows).assign(where="")
@@ -242,9 +242,9 @@ def _gate(claim: dict, verdict: claims.Verdict) -> ClaimSummary | None:
 # How the forest plot's group labels name a claim: its target and what its judge tests.
 CLAIM_TITLES = {
     "bandit_target_vs_baseline": "{target} beats {baseline} on two-armed bandits",
-    "swing_learns_faster": "{target} learns faster",
-    "swing_avoids_stagnant_loops": "{target} avoids stagnant loops",
-    "swing_needs_no_tuning": "{target} needs no tuning",
+    "learns_faster": "{target} learns faster",
+    "avoids_stagnant_loops": "{target} avoids stagnant loops",
+    "needs_no_tuning": "{target} needs no tuning",
 }
 
 

@@ -144,7 +144,7 @@ NONE = "no significant difference"
     ],
 )
 def test_learns_faster_judge(outcomes, verdict):
-    claim = {**SWING_CLAIM, "judge": "swing_learns_faster"}
+    claim = {**SWING_CLAIM, "judge": "learns_faster"}
     assert claims.judge(claim, swing_evidence(outcomes)).verdict == verdict
 
 
@@ -158,7 +158,7 @@ def test_learns_faster_judge(outcomes, verdict):
     ],
 )
 def test_stagnant_loop_judge_needs_the_premise(stuck, first, premise_low, verdict):
-    claim = {**SWING_CLAIM, "judge": "swing_avoids_stagnant_loops"}
+    claim = {**SWING_CLAIM, "judge": "avoids_stagnant_loops"}
     evidence = swing_evidence(
         {"stagnant_fraction": stuck, "first_swing_episode": first}, premise_low
     )
@@ -180,7 +180,7 @@ def test_stagnant_loop_judge_needs_the_premise(stuck, first, premise_low, verdic
     ],
 )
 def test_stagnant_loop_judge_reads_both_measures(stuck, greedy, learning_low, greedy_low, verdict):
-    claim = {**SWING_CLAIM, "judge": "swing_avoids_stagnant_loops"}
+    claim = {**SWING_CLAIM, "judge": "avoids_stagnant_loops"}
     outcomes = {"stagnant_fraction": stuck, "greedy_stagnant": greedy, "first_swing_episode": NONE}
     result = claims.judge(claim, swing_evidence(outcomes, learning_low, greedy_low))
     assert result.verdict == verdict
@@ -188,7 +188,7 @@ def test_stagnant_loop_judge_reads_both_measures(stuck, greedy, learning_low, gr
 
 
 def test_stagnant_loop_verdict_shows_how_well_each_policy_does():
-    claim = {**SWING_CLAIM, "judge": "swing_avoids_stagnant_loops"}
+    claim = {**SWING_CLAIM, "judge": "avoids_stagnant_loops"}
     evidence = swing_evidence({"stagnant_fraction": "target better", "first_swing_episode": NONE})
     rewards = pd.DataFrame(
         {"problem": "default", "condition": ["ls_q", "q"], "metric": "greedy_reward",
@@ -239,7 +239,7 @@ BETTER = "target better"
     ],
 )
 def test_no_tuning_judge(target, baseline, outcomes, verdict):
-    claim = {**SWING_CLAIM, "judge": "swing_needs_no_tuning"}
+    claim = {**SWING_CLAIM, "judge": "needs_no_tuning"}
     assert claims.judge(claim, sweep_evidence(target, baseline, outcomes)).verdict == verdict
 
 
@@ -271,7 +271,7 @@ def test_relative_range_ignores_a_shift_and_a_scale_of_the_reward():
 def test_negative_rewards_get_a_range_and_can_replicate():
     # Acrobot-v1-like: ls_q loses 50 of its 400 over random, q 200 of its 400
     evidence = sweep_evidence([-100, -150, -120], [-100, -300, -200], [NONE] * 3, -500.0)
-    verdict = claims.judge({**SWING_CLAIM, "judge": "swing_needs_no_tuning"}, evidence)
+    verdict = claims.judge({**SWING_CLAIM, "judge": "needs_no_tuning"}, evidence)
     assert verdict.verdict == claims.REPLICATES
     assert "relative range of final reward (from the random level) ls_q 0.12; q 0.50" in (
         verdict.summary
@@ -282,7 +282,7 @@ def test_a_range_whose_best_setting_does_not_beat_random_gives_no_credit():
     # q is worse than random everywhere: its range is undefined, so (b) cannot hold even
     # though ls_q's own range is narrow; ls_q is worse at two of three settings
     evidence = sweep_evidence([-400, -420, -410], [-550, -600, -560], [WORSE, WORSE, NONE], -500)
-    verdict = claims.judge({**SWING_CLAIM, "judge": "swing_needs_no_tuning"}, evidence)
+    verdict = claims.judge({**SWING_CLAIM, "judge": "needs_no_tuning"}, evidence)
     assert verdict.verdict == claims.FAILS
     expected = "q undefined (its best setting's final reward -550 does not beat its random level"
     assert f"{expected} -500)" in verdict.summary
@@ -310,12 +310,12 @@ def gated_evidence(worse: int, settings: int) -> dict[str, claims.Evidence]:
     ],
 )
 def test_the_gate_opens_below_half_of_the_settings(worse, settings, verdict):
-    claim = {**SWING_CLAIM, "judge": "swing_needs_no_tuning"}
+    claim = {**SWING_CLAIM, "judge": "needs_no_tuning"}
     assert claims.judge(claim, gated_evidence(worse, settings)).verdict == verdict
 
 
 def test_the_gate_says_when_it_removes_credit_and_why():
-    claim = {**SWING_CLAIM, "judge": "swing_needs_no_tuning"}
+    claim = {**SWING_CLAIM, "judge": "needs_no_tuning"}
     closed = claims.judge(claim, gated_evidence(5, 9)).summary
     assert "The gate removes the credit of (b): ls_q is significantly worse than q at 5 of 9 " in (
         closed
@@ -326,7 +326,7 @@ def test_the_gate_says_when_it_removes_credit_and_why():
 
 def test_the_gate_holds_in_every_sweep():
     # the first sweep is fine; the second has ls_q worse at 2 of 3: the gate is closed
-    claim = {**SWING_CLAIM, "experiments": ["s", "t"], "judge": "swing_needs_no_tuning"}
+    claim = {**SWING_CLAIM, "experiments": ["s", "t"], "judge": "needs_no_tuning"}
     evidence = {
         **gated_evidence(1, 3),
         "t": claims.Evidence("t", "swing_sensitivity", *[
@@ -345,7 +345,7 @@ def test_unknown_judge_is_an_error():
 
 
 def test_a_claim_against_several_baselines_is_judged_against_each():
-    claim = {**SWING_CLAIM, "judge": "swing_avoids_stagnant_loops", "baselines": ["q", "q2"]}
+    claim = {**SWING_CLAIM, "judge": "avoids_stagnant_loops", "baselines": ["q", "q2"]}
     evidence = swing_evidence({"stagnant_fraction": "target better", "first_swing_episode": NONE})
     second = evidence["s"].tests.assign(other="q2")
     final = evidence["s"].final
@@ -384,14 +384,14 @@ def test_levelling_says_which_curves_were_still_rising():
 
 # ---- a non-learner cannot win a claim (issue 11, part 5) --------------------------------
 
-LEARNS_FASTER = {**SWING_CLAIM, "judge": "swing_learns_faster"}
-AVOIDS_LOOPS = {**SWING_CLAIM, "judge": "swing_avoids_stagnant_loops"}
+LEARNS_FASTER = {**SWING_CLAIM, "judge": "learns_faster"}
+AVOIDS_LOOPS = {**SWING_CLAIM, "judge": "avoids_stagnant_loops"}
 # Outcomes under which each judge alone would say "replicates".
 WINNING = {
-    "swing_learns_faster": {
+    "learns_faster": {
         "learning_reward": "target better", "final_reward": NONE, "first_swing_episode": NONE,
     },
-    "swing_avoids_stagnant_loops": {"stagnant_fraction": "target better",
+    "avoids_stagnant_loops": {"stagnant_fraction": "target better",
                                     "first_swing_episode": NONE},
 }  # fmt: skip
 
@@ -441,7 +441,7 @@ def test_a_learning_target_is_judged_and_its_gain_shown(claim):
 
 def test_the_gate_is_applied_once_against_several_baselines():
     claim = {**AVOIDS_LOOPS, "baselines": ["q", "q2"]}
-    evidence = swing_evidence(WINNING["swing_avoids_stagnant_loops"],
+    evidence = swing_evidence(WINNING["avoids_stagnant_loops"],
                               gains={"ls_q": (-1.0, -3.0, 1.0)})  # fmt: skip
     second = evidence["s"].tests.assign(other="q2")
     evidence["s"].tests = pd.concat([evidence["s"].tests, second], ignore_index=True)
@@ -462,7 +462,7 @@ def test_the_gate_is_applied_once_against_several_baselines():
 def test_avoiding_loops_by_ending_worse_is_at_most_partly(final, giant, verdict):
     # Fewer loops than the baseline, but a significantly lower final reward or fewer
     # sustained giant swings at the end: the verdict says so beside the loop measures.
-    outcomes = {**WINNING["swing_avoids_stagnant_loops"], "final_reward": final,
+    outcomes = {**WINNING["avoids_stagnant_loops"], "final_reward": final,
                 "giant_swing_at_end": giant}  # fmt: skip
     result = claims.judge(AVOIDS_LOOPS, swing_evidence(outcomes))
     assert result.verdict == verdict
@@ -506,11 +506,11 @@ def test_the_gain_over_random_summary_by_hand():
 
 
 def family_claims(**member):
-    head = {"judge": "swing_learns_faster", "task": "giant swing", "statement": "s"}
+    head = {"judge": "learns_faster", "task": "giant swing", "statement": "s"}
     return {
         "faster": head,
         "faster_cartpole": {**head, "family": "faster", "task": "cartpole", **member},
-        "other": {"judge": "swing_needs_no_tuning", "statement": "t"},
+        "other": {"judge": "needs_no_tuning", "statement": "t"},
     }
 
 
@@ -526,7 +526,7 @@ def test_a_family_is_its_head_and_the_claims_that_name_it():
         ({"family": "nowhere"}, "claims.faster_cartpole.family='nowhere' is not another claim"),
         ({"family": "faster_cartpole"}, "claims.faster_cartpole.family='faster_cartpole' is not"),
         (
-            {"judge": "swing_avoids_stagnant_loops"},
+            {"judge": "avoids_stagnant_loops"},
             "claims.faster_cartpole.family='faster': its judge",
         ),
         ({"task": "giant swing"}, "claims.faster_cartpole.task='giant swing' is also 'faster'"),
@@ -690,7 +690,7 @@ def with_baseline_gains(evidence: dict, learns: list[bool]) -> dict:
 def test_a_sweep_whose_baseline_does_not_learn_decides_nothing():
     # the same sweep replicates where Q-learning learns at most settings...
     evidence = sweep_evidence([100, 95, 98], [100, 50, 70], [NONE, BETTER, BETTER])
-    claim = {**SWING_CLAIM, "judge": "swing_needs_no_tuning"}
+    claim = {**SWING_CLAIM, "judge": "needs_no_tuning"}
     learnt = claims.judge(claim, with_baseline_gains(evidence, [True, True, False]))
     assert learnt.verdict == claims.REPLICATES
     assert "q learns (gain over random, 95% CI above zero) at 2 of 3 settings." in learnt.summary

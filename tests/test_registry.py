@@ -1,7 +1,7 @@
 """One registration per task (lsq.registry): the pipeline's tables are derived from the
 packages' declarations, a task declared by a package that exists only in this test runs
-through the plan, a trial, the statistics and a claim's verdict, and an old analysis
-name is refused with its new one.
+through the plan, a trial, the statistics and a claim's verdict, and an old judge or
+analysis name is refused with its new one.
 
 The test's task is a chain walk in numpy: states 0 .. 4, action 1 steps right and 0 left
 (not below 0), reward -1 per step, reaching 4 ends the episode (the goal).
@@ -46,7 +46,7 @@ FILES = {
                     levelled=True,
                 ),
             ),
-            deciding={"swing_learns_faster": (("chain_walk", "learning_curve"),)},
+            deciding={"learns_faster": (("chain_walk", "learning_curve"),)},
         )
     ''',
     "config.py": """
@@ -179,7 +179,7 @@ EXPERIMENT = {
 }
 CLAIM = {
     "statement": "LS-Q learns the chain walk faster than epsilon-greedy Q-learning.",
-    "judge": "swing_learns_faster",
+    "judge": "learns_faster",
     "experiments": ["chain"],
     "target": "ls_q",
     "baseline": "q_egreedy",
@@ -197,7 +197,7 @@ def test_a_package_only_this_test_has_runs_through_plan_trial_stats_and_claim(ch
     assert "chain_walk" in stats.ANALYSES and "chain_walk" in report.LEVELLED
     assert figures.FIGURES["chain_walk"] is figures.episodic_figures
     assert figures.expected_figures("chain_walk", ["ls_q"]) == ["learning_curve.png"]
-    assert ("chain_walk", "learning_curve") in report.DECIDING["swing_learns_faster"]
+    assert ("chain_walk", "learning_curve") in report.DECIDING["learns_faster"]
 
     # the plan: validated (every condition composed by Hydra), its chunks
     plan = Plan({"experiments": {"chain": EXPERIMENT}, "claims": {"c": CLAIM}}, scale="smoke")
@@ -286,6 +286,21 @@ def minimal_config(analysis: str = "bandit", judge: str = "bandit_target_vs_base
             }  # fmt: skip
         },
     }
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        ("swing_learns_faster", "learns_faster"),
+        ("swing_avoids_stagnant_loops", "avoids_stagnant_loops"),
+        ("swing_needs_no_tuning", "needs_no_tuning"),
+    ],
+)
+def test_an_old_judge_name_is_refused_with_its_new_name(old, new):
+    with pytest.raises(ConfigError, match=f"claim 'c': judge '{old}' was renamed '{new}'"):
+        Plan(minimal_config(judge=old), scale="smoke", validate=False)
+    with pytest.raises(ValueError, match=f"judge '{old}' was renamed '{new}'"):
+        claims.judge({"judge": old}, {})
 
 
 @pytest.mark.parametrize("old", ["gymnasium", "acrobot_v1"])

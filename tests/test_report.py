@@ -186,7 +186,7 @@ def test_effects_are_oriented_so_that_positive_favours_the_target():
 
 
 def test_rule_gist_is_what_is_measured_and_how_it_decides():
-    rule = claims._rule(claims.swing_avoids_stagnant_loops)
+    rule = claims._rule(claims.avoids_stagnant_loops)
     gist = summary.rule_gist(rule)
     assert gist.startswith("Being stuck is measured two ways")
     assert "Replicates: premise holds" in gist
@@ -449,7 +449,7 @@ def test_a_target_that_does_not_learn_is_headlined_by_its_gain():
         ]
     )
     verdict = claims.Verdict(claims.NOT_TESTABLE, "s", "r", details=gains)
-    claim = {"judge": "swing_learns_faster", "experiments": ["swing"], "target": "ls_q"}
+    claim = {"judge": "learns_faster", "experiments": ["swing"], "target": "ls_q"}
     view = summary.summarise(claim, verdict, {})
     assert "gain over the random level" in view.headline
     assert "−1.2 [−3.0, 0.6]" in view.headline and "not above zero" in view.headline

@@ -131,9 +131,7 @@ def test_claim_2_holds_fails_and_sorts_the_rest_by_cause():
         ("c", "v2"): {"learning_reward": B},
     }
     learns = {("a", "v1"), ("a", "v2"), ("b", "v1"), ("c", "v1"), ("c", "v2")}
-    counts = robustness.claim_counts(
-        robust_rows(specs, learns, controls=("c",)), "swing_learns_faster"
-    )
+    counts = robustness.claim_counts(robust_rows(specs, learns, controls=("c",)), "learns_faster")
     keys = ("holds", "specifications", "fails", "inconclusive", "reading_still", "baseline_still")
     assert {k: counts[k] for k in keys} == {
         "holds": 1,
@@ -172,7 +170,7 @@ def test_claim_3_needs_less_looping_and_no_worse_end():
         ("a", "v5"): {"stagnant_fraction": B, "greedy_stagnant": N, "success_at_end": W},
     }
     learns = set(specs)
-    counts = robustness.claim_counts(robust_rows(specs, learns), "swing_avoids_stagnant_loops")
+    counts = robustness.claim_counts(robust_rows(specs, learns), "avoids_stagnant_loops")
     assert (counts["holds"], counts["specifications"], counts["fails"]) == (1, 5, 3)
     line = summary.robustness_text(claims.Verdict("x", "", "", robustness=counts))
     assert line.startswith("holds in 1 of 5 specifications, fails in 3, inconclusive in 1;")
@@ -283,7 +281,7 @@ def test_claims_2_and_3_read_the_robustness_study():
         "r": claims.Evidence("r", "swing_robustness", pd.DataFrame(), pd.DataFrame(),
                              pd.DataFrame(), robustness=rows),
     }  # fmt: skip
-    claim = {"judge": "swing_learns_faster", "experiments": ["s"], "target": "ls_q",
+    claim = {"judge": "learns_faster", "experiments": ["s"], "target": "ls_q",
              "baseline": "q", "robustness": "r"}  # fmt: skip
     verdict = claims.judge(claim, evidence)
     assert summary.robustness_text(verdict).startswith(
@@ -484,7 +482,7 @@ def tuning_evidence(
 
 
 NO_TUNING = {
-    "judge": "swing_needs_no_tuning",
+    "judge": "needs_no_tuning",
     "experiments": ["sweep"],
     "target": "ls_q",
     "baseline": "q",

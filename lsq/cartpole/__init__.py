@@ -53,11 +53,8 @@ TASK = TaskSpec(
         ),
     ),
     deciding={
-        "swing_learns_faster": (("cartpole", "learning_curve"),),
-        "swing_avoids_stagnant_loops": (
-            ("cartpole", "stagnant_loops"),
-            ("cartpole", "first_success"),
-        ),
+        "learns_faster": (("cartpole", "learning_curve"),),
+        "avoids_stagnant_loops": (("cartpole", "stagnant_loops"), ("cartpole", "first_success")),
     },
 )
 

@@ -74,9 +74,9 @@ TASK = TaskSpec(
         ),
     ),
     deciding={
-        "swing_learns_faster": (("swing", "learning_curve"),),
-        "swing_avoids_stagnant_loops": (("swing", "stagnant_loops"), ("swing", "giant_swing")),
-        "swing_needs_no_tuning": (("swing_sensitivity", "sensitivity_final_reward"),),
+        "learns_faster": (("swing", "learning_curve"),),
+        "avoids_stagnant_loops": (("swing", "stagnant_loops"), ("swing", "giant_swing")),
+        "needs_no_tuning": (("swing_sensitivity", "sensitivity_final_reward"),),
     },
 )
 
