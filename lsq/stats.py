@@ -270,7 +270,7 @@ def summaries_named(names: tuple[str, ...]) -> tuple[Summary, ...]:
 
 
 BANDIT_SUMMARIES = summaries_named(("regret", "accuracy"))
-SWING_SUMMARIES = summaries_named(registry.task("giant_swing").analyses[0].summaries)
+SWING_SUMMARIES = summaries_named(registry.analyses()["swing"].summaries)  # the giant swing's
 
 
 @functools.lru_cache(maxsize=8)
