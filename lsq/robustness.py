@@ -36,7 +36,7 @@ import pandas as pd
 
 from lsq import io
 from lsq.power import paired_power
-from lsq.stats import ALPHA, ANALYSES, bootstrap_mean_ci, compare, holm
+from lsq.stats import ALPHA, analyses, bootstrap_mean_ci, compare, holm
 
 # The claims' metrics (lsq.stats summaries): claim 2's, claim 3's two loop measures, and
 # the end of learning (claim 3's "ends worse" rule): the sustained giant swing, or the
@@ -64,8 +64,9 @@ OUTCOMES = (HOLDS, FAILS, INCONCLUSIVE, READING_STILL, BASELINE_STILL)
 def lower_is_better(metric: str, analysis: str | None = None) -> bool:
     """Return whether a smaller value of ``metric`` is better (lsq.stats' Summary) in
     ``analysis``, or in the first analysis that has it."""
-    for name in [analysis] if analysis else list(ANALYSES):
-        for summary in ANALYSES[name].summaries:
+    known = analyses()
+    for name in [analysis] if analysis else list(known):
+        for summary in known[name].summaries:
             if summary.name == metric:
                 return summary.lower_is_better
     raise KeyError(f"{metric!r} is not a summary of analysis {analysis or 'any'!r}")
@@ -203,8 +204,8 @@ def _avoids_loops(rows: dict[str, pd.Series]) -> str:
 
 # judge (lsq.claims) -> how one specification decides the claim, once both sides learn.
 RULES = {
-    "swing_learns_faster": _learns_faster,
-    "swing_avoids_stagnant_loops": _avoids_loops,
+    "learns_faster": _learns_faster,
+    "avoids_stagnant_loops": _avoids_loops,
 }
 _CAUSES = (
     "; the reading does not learn where its gain over the random level has a 95% CI "
@@ -212,13 +213,13 @@ _CAUSES = (
     "(a negative control of the task variant: reported, not counted)"
 )
 RULE_TEXT = {
-    "swing_learns_faster": (
+    "learns_faster": (
         "where the variant and a tuned baseline learn (gain over the random level, 95% CI "
         "above zero), a specification holds where the variant's learning_reward is "
         "significantly above the best tuned Q-learning's, fails where significantly below, "
         "and is inconclusive otherwise" + _CAUSES
     ),
-    "swing_avoids_stagnant_loops": (
+    "avoids_stagnant_loops": (
         "where the variant and a tuned baseline learn, a specification holds where the "
         "variant is significantly less stuck than the best tuned Q-learning on at least one "
         "loop measure (stagnant_fraction, greedy_stagnant), significantly more stuck on "
