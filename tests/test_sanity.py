@@ -227,6 +227,7 @@ def test_command_writes_the_table(tmp_path, monkeypatch):
     config = {
         "experiments": {
             "probe": {
+                "analysis": "swing",
                 "trial": ["task=giant_swing"],
                 "conditions": {"q_softmax": ["agent=q_softmax"]},
             }
