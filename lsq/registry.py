@@ -97,7 +97,9 @@ class TaskSpec:
 
     ``schema``: the module whose ``SCHEMAS`` holds the task's config (Hydra's
     ``task=<name>``); ``family``: the module whose ``SCHEMAS['agent']`` are the agents
-    that run on it; ``simulator``: the module with ``run_chunk`` (and ``run_chunks``);
+    that run on it; ``simulator``: the module with ``run_chunk`` (and ``run_chunks``)
+    (both by default the tabular TD agents and their learning loop, which every lockstep
+    domain shares);
     ``engine``: the module with ``LockstepEngine(cfg, n_trials, threads=)`` (None: no
     lockstep engine); ``threaded``: its simulator takes MuJoCo's thread count;
     ``analyses``: the analyses of its own; ``deciding``: judge -> the (analysis, figure)
@@ -106,8 +108,8 @@ class TaskSpec:
 
     name: str
     schema: str
-    family: str
-    simulator: str
+    family: str = "lsq.td.config"
+    simulator: str = "lsq.td.learn"
     engine: str | None = None
     threaded: bool = False
     analyses: tuple[AnalysisSpec, ...] = ()

@@ -21,8 +21,6 @@ from lsq.registry import (
 TASK = TaskSpec(
     name="acrobot",
     schema="lsq.acrobot.config",
-    family="lsq.td.config",
-    simulator="lsq.td.learn",
     engine="lsq.acrobot.engine",
     threaded=True,
     analyses=(

@@ -15,8 +15,6 @@ from lsq.registry import EPISODIC_SUMMARIES, SPECIFICATION_FIGURES, AnalysisSpec
 TASK = TaskSpec(
     name="acrobot_v1",
     schema="lsq.acrobot_v1.config",
-    family="lsq.td.config",
-    simulator="lsq.td.learn",
     engine="lsq.acrobot_v1.engine",
     analyses=(
         # robustness (lsq.robustness), paired by trial there

@@ -23,8 +23,6 @@ from lsq.registry import (
 TASK = TaskSpec(
     name="cartpole",
     schema="lsq.cartpole.config",
-    family="lsq.td.config",
-    simulator="lsq.td.learn",
     engine="lsq.cartpole.engine",
     threaded=True,
     analyses=(

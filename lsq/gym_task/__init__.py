@@ -17,8 +17,6 @@ from lsq.registry import TaskSpec
 TASK = TaskSpec(
     name="gymnasium",
     schema="lsq.gym_task.config",
-    family="lsq.td.config",
-    simulator="lsq.td.learn",
     engine="lsq.gym_task.engine",
 )
 
