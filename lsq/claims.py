@@ -299,7 +299,11 @@ def avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict
     and its first giant swing is not significantly later; partly replicates: the premise
     holds and the target is significantly lower on one such measure or swings
     significantly sooner; does not replicate: otherwise (including when the baseline
-    shows no loops on either measure).
+    shows no loops on either measure). The end gate: where the target ends significantly
+    worse than any of the claim's baselines (final_reward, giant_swing_at_end, or
+    success_at_end on a task with a goal), fewer loops or a sooner first success earn no
+    credit and the claim does not replicate: avoiding loops by doing worse is not what the
+    paper claims.
     """
     tests = _learning_tests(claim, evidence)
     target, baseline = claim["target"], claim["baseline"]
@@ -340,15 +344,21 @@ def avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict
         verdict = FAILS
     rows = [*measured.values(), first]
     summary = "; ".join(parts + [_describe(r) for r in rows]) + "."
-    worse = _ends_worse(tests, target, baseline)
+    worse = [
+        (other, rows)
+        for other in dict.fromkeys([baseline, *claim.get("baselines", ())])
+        if (rows := _ends_worse(tests, target, other))
+    ]
     if worse:
-        if verdict == REPLICATES:
-            verdict = PARTLY
+        verdict = FAILS
         summary += (
-            f" But {target} ends worse than {baseline} ("
-            + "; ".join(_describe(r) for r in worse)
-            + "): avoiding loops by doing worse is not what the paper claims"
-            + (", so at most partly replicates." if verdict == PARTLY else ".")
+            f" But {target} ends worse than "
+            + "; and than ".join(
+                f"{other} (" + "; ".join(_describe(r) for r in rows) + ")"
+                for other, rows in worse
+            )
+            + ": avoiding loops by doing worse is not what the paper claims, so the claim "
+            "does not replicate."
         )
     context = _context(finals, [target, baseline], CONTEXT_SUMMARIES)
     if context:
@@ -356,8 +366,10 @@ def avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict
     return Verdict(verdict, summary, _rule(avoids_stagnant_loops), pd.DataFrame(rows))
 
 
-# Where the target ends worse than the baseline, claim 3 cannot replicate (its rule).
-ENDS_WORSE_MEASURES = ("final_reward", "giant_swing_at_end")
+# Where the target ends worse than a baseline, claim 3 does not replicate (its end gate):
+# the final reward, and the end of learning as the specification curve reads it
+# (lsq.robustness.END_METRICS: the sustained giant swing, or a goal's success rate).
+ENDS_WORSE_MEASURES = ("final_reward", "giant_swing_at_end", "success_at_end")
 
 
 def _ends_worse(tests: pd.DataFrame, target: str, baseline: str) -> list[pd.Series]:

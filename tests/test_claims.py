@@ -451,27 +451,49 @@ def test_the_gate_is_applied_once_against_several_baselines():
 
 
 @pytest.mark.parametrize(
-    ("final", "giant", "verdict"),
+    ("end", "outcome", "verdict"),
     [
-        (NONE, NONE, claims.REPLICATES),
-        ("target worse", NONE, claims.PARTLY),
-        (NONE, "target worse", claims.PARTLY),
-        ("target better", NONE, claims.REPLICATES),
+        ("final_reward", NONE, claims.REPLICATES),
+        ("final_reward", "target worse", claims.FAILS),
+        ("giant_swing_at_end", "target worse", claims.FAILS),
+        ("success_at_end", "target worse", claims.FAILS),
+        ("final_reward", "target better", claims.REPLICATES),
     ],
 )
-def test_avoiding_loops_by_ending_worse_is_at_most_partly(final, giant, verdict):
-    # Fewer loops than the baseline, but a significantly lower final reward or fewer
-    # sustained giant swings at the end: the verdict says so beside the loop measures.
-    outcomes = {**WINNING["avoids_stagnant_loops"], "final_reward": final,
-                "giant_swing_at_end": giant}  # fmt: skip
+def test_avoiding_loops_by_ending_worse_does_not_replicate(end, outcome, verdict):
+    # Fewer loops than the baseline, but a significantly lower final reward, fewer
+    # sustained giant swings or a lower success rate at the end: no credit (the end gate).
+    outcomes = {**WINNING["avoids_stagnant_loops"], end: outcome}
     result = claims.judge(AVOIDS_LOOPS, swing_evidence(outcomes))
     assert result.verdict == verdict
-    worse = "target worse" in (final, giant)
+    worse = outcome == "target worse"
     assert ("ls_q ends worse than q" in result.summary) == worse
     if worse:
-        metric = "final_reward" if final == "target worse" else "giant_swing_at_end"
-        assert f"ends worse than q ({metric}: ls_q − q" in result.summary
+        assert f"ends worse than q ({end}: ls_q − q" in result.summary
         assert "avoiding loops by doing worse is not what the paper claims" in result.summary
+        assert result.summary.count("does not replicate") == 1
+
+
+def test_ending_worse_than_one_baseline_takes_the_credit_against_every_one():
+    # The case: against q2 the target swings sooner (partly alone), against q it
+    # ends significantly worse; the credit against q2 is gone too, so the claim fails
+    # (it read "partly replicates", the mix of the two).
+    claim = {**AVOIDS_LOOPS, "baselines": ["q", "q2"]}
+    evidence = swing_evidence({"stagnant_fraction": NONE, "first_swing_episode": NONE,
+                               "final_reward": "target worse"})  # fmt: skip
+    second = swing_evidence({"stagnant_fraction": NONE, "first_swing_episode": "target better",
+                             "final_reward": NONE})["s"].tests.assign(other="q2")  # fmt: skip
+    evidence["s"].tests = pd.concat([evidence["s"].tests, second], ignore_index=True)
+    final = evidence["s"].final
+    evidence["s"].final = pd.concat(
+        [final, final[final["condition"] == "q"].assign(condition="q2")], ignore_index=True
+    )
+    alone = claims.judge({**AVOIDS_LOOPS, "baseline": "q2"}, evidence)
+    assert alone.verdict == claims.PARTLY  # q2 alone: it swings sooner
+    verdict = claims.judge(claim, evidence)
+    assert verdict.verdict == claims.FAILS
+    assert "Against q2: does not replicate." in verdict.summary
+    assert "ends worse than q (final_reward: ls_q − q" in verdict.summary
 
 
 def test_a_failing_loop_verdict_stays_failing_when_the_target_ends_worse():
