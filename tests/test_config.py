@@ -143,6 +143,21 @@ def test_shipped_config_is_valid(config, schema, tmp_path):
         assert Plan(config, scale, cache=cache).chunks
 
 
+def test_recorded_configs_are_valid(schema, tmp_path):
+    """The configs docs/data records for a study (copied over config.yaml to rerun it)
+    stay runnable: the schema and the plan accept them (a renamed judge would not)."""
+    from pathlib import Path
+
+    import yaml
+
+    recorded = sorted((Path(__file__).resolve().parents[1] / "docs" / "data").glob("config_*.yaml"))
+    assert recorded
+    for path in recorded:
+        config = yaml.safe_load(path.read_text())
+        jsonschema.validate(config, schema)
+        assert Plan(config, config.get("scale", "paper"), cache=tmp_path / "valid.json").chunks
+
+
 def test_validation_cache_does_not_hide_a_new_error(config, tmp_path):
     cache = tmp_path / "valid.json"
     Plan(small(config, ["agent=ls"]), "smoke", cache=cache)

@@ -140,7 +140,7 @@ claims:
   ls_q_learns_faster:
     statement: LS-Q learns the giant swing faster than Q-learning (reward per 1000
       steps over time).
-    judge: swing_learns_faster
+    judge: learns_faster
     experiments:
     - swing
     target: ls_q
@@ -151,7 +151,7 @@ claims:
     statement: Q-learning's values fluctuate and its policy gets caught in stagnant
       loops; LS-Q avoids or escapes them (fraction of trials stuck, time to first
       giant swing).
-    judge: swing_avoids_stagnant_loops
+    judge: avoids_stagnant_loops
     experiments:
     - swing
     target: ls_q
@@ -161,7 +161,7 @@ claims:
   ls_q_learns_faster_tuned:
     statement: LS-Q learns the giant swing faster than Q-learning, each with its configuration
       from equal tuning (swing_tuning).
-    judge: swing_learns_faster
+    judge: learns_faster
     experiments:
     - swing
     target: ls_q_tuned
@@ -171,7 +171,7 @@ claims:
   ls_q_avoids_stagnant_loops_tuned:
     statement: Q-learning gets caught in stagnant loops and LS-Q avoids or escapes
       them, each with its configuration from equal tuning (swing_tuning).
-    judge: swing_avoids_stagnant_loops
+    judge: avoids_stagnant_loops
     experiments:
     - swing
     target: ls_q_tuned
