@@ -18,8 +18,8 @@ min_version("9.0")
 try:  # the packages the plan and every job need, in the interpreter running Snakemake
     import dm_control, hydra, mujoco, pandas  # noqa: F401
 
-    from lsq.plan import BATCH_JOB_REGEX, NAME_REGEX, Plan, load_config_file
-    from lsq.tuning import read_selection
+    from lsq.run.plan import BATCH_JOB_REGEX, NAME_REGEX, Plan, load_config_file
+    from lsq.run.tuning import read_selection
 except ImportError as error:
     raise WorkflowError(
         f"Snakemake runs on {sys.executable}, which cannot import {error.name!r}, one of the "

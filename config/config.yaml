@@ -138,7 +138,7 @@ experiments:
     trial: [task=giant_swing, task.episodes=40]
     tuning:
       # the rule, declared before anything runs: the best mean learning reward (mean
-      # reward over the learning episodes, a summary of lsq.stats) over the tuning trials
+      # reward over the learning episodes, a summary of lsq.analysis.stats) over the tuning trials
       select: &tuning_rule {metric: learning_reward}
       # one job per group: its candidates run in one process, and those that differ only
       # in numbers in one engine (lsq.td.learn.run_chunks), sharing its per-step overhead
@@ -182,7 +182,7 @@ experiments:
       rotation reward, the pre-recalibration domain, the hands' state with the posture),
       against the tuned Q-learning
       baselines; a specification is one (domain variant, reconstruction), its effect the
-      reconstruction minus the better tuned Q-learning, paired by trial (lsq.robustness).
+      reconstruction minus the better tuned Q-learning, paired by trial (lsq.analysis.robustness).
     analysis: swing_robustness
     seed: 20130204
     # one greedy evaluation episode at the end (claim 3's greedy_stagnant)
@@ -224,7 +224,7 @@ experiments:
       baselines: [q_egreedy_tuned, q_softmax_tuned]
       # every robustness experiment is sized by this, declared before any run: power >= 0.8
       # to detect a standardised paired effect of 0.8 after Holm over its 9 readings, which
-      # takes 26 paired trials (python -m lsq.power --effect 0.8 --tests 9; docs/design.md)
+      # takes 26 paired trials (python -m lsq.analysis.power --effect 0.8 --tests 9; docs/design.md)
       power: &robustness_power {effect: 0.8, power: 0.8}
     scales:
       smoke:
@@ -451,7 +451,7 @@ experiments:
     description: >-
       Robustness of claims 2 and 3 on Acrobot-v1: every LS-Q reading of docs/ls_q.md on the
       task as declared and on its tabular state one interval coarser and one finer, against
-      the tuned Q-learning of acrobot_v1_tuning; as swing_robustness (lsq.robustness).
+      the tuned Q-learning of acrobot_v1_tuning; as swing_robustness (lsq.analysis.robustness).
     analysis: acrobot_v1_robustness
     seed: 20130404
     trial: [task=acrobot_v1, task.greedy_evaluations=1]
@@ -597,7 +597,7 @@ experiments:
       Robustness of claims 2 and 3 on the cartpole swing-up: every LS-Q reading of
       docs/ls_q.md on the task as declared, with the pole angle's bins halved and doubled,
       and without the velocity signs, against the tuned Q-learning of cartpole_tuning; as
-      swing_robustness (lsq.robustness).
+      swing_robustness (lsq.analysis.robustness).
     analysis: cartpole_robustness
     seed: 20130504
     trial: [task=cartpole, task.greedy_evaluations=1]
@@ -702,7 +702,7 @@ claims:
     target: ls_q
     baseline: q_egreedy
     # each agent's gain from equal tuning in the main experiment (tuned minus default
-    # condition, learning reward): needing less tuning is a smaller gain (lsq.claims)
+    # condition, learning reward): needing less tuning is a smaller gain (lsq.analysis.claims)
     tuning_gain:
       experiment: swing
       metric: learning_reward

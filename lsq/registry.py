@@ -5,19 +5,19 @@ from each one's ``SUITE``, every package of ``PACKAGES`` declares ``TASK = TaskS
 in its ``__init__.py`` (bandits: ``lsq.bandits``, the giant swing: ``lsq.swing``, ...),
 and the pipeline's tables are derived from those declarations: the lockstep domains
 (``lsq.engine.DOMAINS``), the config schemas and agent families
-(``lsq.config.SCHEMA_MODULES``, ``AGENT_FAMILIES``), the simulators
-(``lsq.trial.SIMULATORS``, ``THREADED``), the analyses (``lsq.stats.ANALYSES``), the
-figures (``lsq.figures.FIGURES``, ``NEEDS_TRAJECTORIES``, ``expected_figures``) and the
-report's levelled analyses and deciding figures (``lsq.report.LEVELLED``, ``DECIDING``).
+(``lsq.run.config.SCHEMA_MODULES``, ``AGENT_FAMILIES``), the simulators
+(``lsq.run.trial.SIMULATORS``, ``THREADED``), the analyses (``lsq.analysis.stats.ANALYSES``), the
+figures (``lsq.report.figures.FIGURES``, ``NEEDS_TRAJECTORIES``, ``expected_figures``) and the
+report's levelled analyses and deciding figures (``lsq.report.html.LEVELLED``, ``DECIDING``).
 Adding a task is a package with its ``TASK`` and its name in ``PACKAGES``.
 
 A declaration is data (module names, summary names, figure names), so a domain package
-imports only this module: the pipeline (``lsq.stats``, ``lsq.figures``, ...) resolves
-the names.  The packages are imported on first use (``tasks``), by name.
+imports only this module: the pipeline (``lsq.analysis.stats``, ``lsq.report.figures``,
+...) resolves the names.  The packages are imported on first use (``tasks``), by name.
 
 Analyses that apply to any task (``SHARED_ANALYSES``: ``episodic``, ``task_tuning``,
 ``task_sensitivity``) are declared here; an analysis or judge that was renamed is refused
-with its new name (``RENAMED_ANALYSES``; the judges' in ``lsq.claims``).
+with its new name (``RENAMED_ANALYSES``; the judges' in ``lsq.analysis.claims``).
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ PACKAGES = [
     "lsq.gym_task",
 ]
 
-# Per-trial summaries (``lsq.stats.SUMMARIES``, by name) that tasks share.
+# Per-trial summaries (``lsq.analysis.stats.SUMMARIES``, by name) that tasks share.
 # The learning and loop summaries every lockstep domain has: the reward's (first) and the
 # values', the late slope's and the greedy evaluations' (last).
 LEARNING_SUMMARIES = ("final_reward", "learning_reward", "random_reward", "gain_over_random")
@@ -66,15 +66,15 @@ SPECIFICATION_FIGURES = ("specification_curve_learning_reward",)
 
 @dataclass(frozen=True)
 class AnalysisSpec:
-    """How to read one kind of results table (``lsq.stats.Analysis``) and draw it.
+    """How to read one kind of results table (``lsq.analysis.stats.Analysis``) and draw it.
 
-    ``summaries`` and ``sparse_curves``: as ``lsq.stats.Analysis``'s, the summaries by
-    their names in ``lsq.stats.SUMMARIES``; ``figures``: the writer in
-    ``lsq.figures.WRITERS``; ``figure_names``: the PNG stems it must write (the report
+    ``summaries`` and ``sparse_curves``: as ``lsq.analysis.stats.Analysis``'s, the summaries by
+    their names in ``lsq.analysis.stats.SUMMARIES``; ``figures``: the writer in
+    ``lsq.report.figures.WRITERS``; ``figure_names``: the PNG stems it must write (the report
     refuses to build without them), ``per_condition``: file name patterns it writes per
     condition (``{}``: the condition); ``trajectories``: its writer reads recorded
-    trajectories (``lsq.trajectories``); ``levelled``: the report gives the levelling of
-    its conditions (``lsq.claims.levelling``).
+    trajectories (``lsq.run.trajectories``); ``levelled``: the report gives the levelling of
+    its conditions (``lsq.analysis.claims.levelling``).
     """
 
     name: str
@@ -132,7 +132,7 @@ SHARED_ANALYSES = (
         figure_names=GOAL_FIGURES,
         levelled=True,
     ),
-    # equal tuning (lsq.tuning) on any lockstep task: the summaries every domain's table
+    # equal tuning (lsq.run.tuning) on any lockstep task: the summaries every domain's table
     # has; no target, so no tests
     AnalysisSpec(
         "task_tuning", "episode", ("reward",), LEARNING_SUMMARIES, False, "experiment", "tuning"

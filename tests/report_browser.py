@@ -209,7 +209,7 @@ def problems(result: dict) -> list[str]:
 
 
 def claim_anchors(config: dict) -> list[str]:
-    """Return the anchor of every claim in ``config`` (lsq.report's ``claim-<id>``)."""
+    """Return the anchor of every claim in ``config`` (lsq.report.html's ``claim-<id>``)."""
     return [f"claim-{claim_id}" for claim_id in config.get("claims", {})]
 
 

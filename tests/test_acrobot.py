@@ -9,12 +9,12 @@ import pytest
 import yaml
 from omegaconf import OmegaConf
 
-from lsq import config as lsq_config
 from lsq.acrobot import AcrobotTaskConfig
 from lsq.acrobot.config import SCHEMAS
 from lsq.acrobot.discretise import angle_bin, discretise, n_states
 from lsq.metrics import EpisodeAccumulator
-from lsq.plan import Plan
+from lsq.run import config as lsq_config
+from lsq.run.plan import Plan
 from lsq.seeding import trial_seeds
 from lsq.validation import ConfigError
 
@@ -182,7 +182,7 @@ def test_a_claims_first_summary_must_exist_in_its_experiments_analysis():
 
 
 def test_a_claims_problem_must_be_run_and_cuts_its_evidence():
-    from lsq import claims
+    from lsq.analysis import claims
 
     config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     claim = {**config["claims"]["ls_q_learns_faster_acrobot_v1"], "problem": "hanging"}

@@ -17,13 +17,13 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from lsq import config as lsq_config
 from lsq.acrobot_v1 import AcrobotV1TaskConfig
 from lsq.acrobot_v1.config import SCHEMAS
 from lsq.acrobot_v1.discretise import discretise, n_states
 from lsq.acrobot_v1.dynamics import Derivatives, derivatives, square
 from lsq.acrobot_v1.engine import AcrobotV1Domain, LockstepEngine
 from lsq.engine import SimulationDiverged, open_engine
+from lsq.run import config as lsq_config
 from lsq.seeding import INITIAL, stream, trial_seed
 from lsq.validation import ConfigError
 

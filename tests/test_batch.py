@@ -12,10 +12,10 @@ import pandas as pd
 import pytest
 import yaml
 
-from lsq import batch as batch_app
 from lsq.bandits.config import BanditTaskConfig, EpsilonGreedyConfig, LSConfig, ThompsonConfig
 from lsq.bandits.simulate import run_chunk, run_chunks
-from lsq.plan import Plan
+from lsq.run import batch as batch_app
+from lsq.run.plan import Plan
 from lsq.seeding import trial_seeds
 from lsq.td import learn
 from lsq.validation import ConfigError
@@ -110,18 +110,20 @@ COMMON = ["task=bandit", "task.horizon=200", "task.checkpoints=10", "agent=thomp
 
 
 def assert_batch_equals_each_alone(tmp_path, common: list[str], key: str, items: dict) -> None:
-    """Run ``items`` ({name: overrides}, each with ``key=name``) in one lsq.batch and each
-    alone in lsq.trial: the batch's rows and config of each equal its lone run's."""
+    """Run ``items`` ({name: overrides}, each with ``key=name``) in one lsq.run.batch and each
+    alone in lsq.run.trial: the batch's rows and config of each equal its lone run's."""
     batch = tmp_path / "batch.parquet"
     args = [f"--problem={json.dumps([*common, *o, f'{key}={n}'])}" for n, o in items.items()]
-    result = trial_command("lsq.batch", *args, "--output", str(batch))
+    result = trial_command("lsq.run.batch", *args, "--output", str(batch))
     assert result.returncode == 0, result.stderr
     table = pd.read_parquet(batch)
     configs = list(yaml.safe_load_all(batch.with_suffix(".yaml").read_text()))
     assert [c[key] for c in configs] == list(items)
     for name, overrides in items.items():
         alone = tmp_path / f"{name}.parquet"
-        result = trial_command("lsq.trial", *common, *overrides, f"{key}={name}", f"output={alone}")
+        result = trial_command(
+            "lsq.run.trial", *common, *overrides, f"{key}={name}", f"output={alone}"
+        )
         assert result.returncode == 0, result.stderr
         mine = table[table[key] == name].reset_index(drop=True)
         assert len(mine) > 0
@@ -145,7 +147,7 @@ def test_batch_app_refuses_a_bad_problem_and_writes_nothing(tmp_path, bad, messa
     agent = ["agent=epsilon_greedy"] if "epsilon" in message else []
     wrong = json.dumps([*COMMON, *agent, *bad, "problem=pb"])
     result = trial_command(
-        "lsq.batch", f"--problem={good}", f"--problem={wrong}", "--output", str(out)
+        "lsq.run.batch", f"--problem={good}", f"--problem={wrong}", "--output", str(out)
     )
     assert result.returncode == 2
     assert message in result.stdout + result.stderr
@@ -162,8 +164,8 @@ CANDIDATES = {  # two that differ in numbers, one in its agent: all in one engin
 
 
 def test_a_stack_of_candidates_writes_what_each_writes_alone(tmp_path):
-    """tuning.stack's jobs: a tuning group's candidates in one lsq.batch, stacked in one
-    giant-swing engine, each equal cell by cell to its lsq.trial run."""
+    """tuning.stack's jobs: a tuning group's candidates in one lsq.run.batch, stacked in one
+    giant-swing engine, each equal cell by cell to its lsq.run.trial run."""
     assert_batch_equals_each_alone(tmp_path, SWING, "condition", CANDIDATES)
 
 
@@ -193,7 +195,7 @@ def test_a_stack_of_readings_runs_in_one_engine(tmp_path, monkeypatch):
 def test_batch_app_refuses_a_pair_given_twice(tmp_path):
     out = tmp_path / "stack.parquet"
     twice = json.dumps([*SWING, *CANDIDATES["q.eps0.2"], "condition=q.eps0.2"])
-    result = trial_command("lsq.batch", f"--problem={twice}", f"--problem={twice}",
+    result = trial_command("lsq.run.batch", f"--problem={twice}", f"--problem={twice}",
                            "--output", str(out))  # fmt: skip
     assert result.returncode == 2
     assert "default/q.eps0.2" in result.stdout + result.stderr

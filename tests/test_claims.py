@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from lsq import claims
+from lsq.analysis import claims
 
 BANDIT_CLAIM = {
     "judge": "bandit_target_vs_baseline",
@@ -361,7 +361,7 @@ def test_a_claim_against_several_baselines_is_judged_against_each():
 
 
 def test_levelling_says_which_curves_were_still_rising():
-    from lsq.claims import levelling
+    from lsq.analysis.claims import levelling
 
     final = pd.DataFrame(
         {
@@ -505,9 +505,9 @@ def test_a_failing_loop_verdict_stays_failing_when_the_target_ends_worse():
 
 
 def test_the_gain_over_random_summary_by_hand():
-    """The gate's input (lsq.stats): per trial, learning episodes' mean reward minus the
+    """The gate's input (lsq.analysis.stats): per trial, learning episodes' mean reward minus the
     random episodes' mean reward."""
-    from lsq import stats
+    from lsq.analysis import stats
 
     rows = pd.DataFrame(
         {
@@ -572,7 +572,7 @@ def test_a_family_naming_a_member_is_refused():
 
 
 def test_the_plan_refuses_a_bad_family():
-    from lsq.plan import Plan
+    from lsq.run.plan import Plan
     from lsq.validation import ConfigError
 
     config = yaml.safe_load((Path(__file__).parent.parent / "config" / "config.yaml").read_text())

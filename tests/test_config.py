@@ -9,7 +9,7 @@ import sys
 import jsonschema
 import pytest
 
-from lsq.plan import Plan
+from lsq.run.plan import Plan
 from lsq.validation import ConfigError
 from tests.conftest import trim_claims
 
@@ -174,7 +174,7 @@ def test_unknown_top_level_key_is_refused(config, schema):
 def test_trial_app_names_a_mistyped_key(tmp_path):
     out = tmp_path / "t.parquet"
     result = subprocess.run(
-        [sys.executable, "-m", "lsq.trial", "agent=ls", "agent.refrence=pool", f"output={out}"],
+        [sys.executable, "-m", "lsq.run.trial", "agent=ls", "agent.refrence=pool", f"output={out}"],
         capture_output=True,
         text=True,
     )
@@ -189,7 +189,7 @@ def test_trial_app_names_a_value_out_of_range(tmp_path):
         [
             sys.executable,
             "-m",
-            "lsq.trial",
+            "lsq.run.trial",
             "agent=epsilon_greedy",
             "agent.epsilon=2",
             f"output={out}",
@@ -203,11 +203,11 @@ def test_trial_app_names_a_value_out_of_range(tmp_path):
 
 
 def test_validation_shortcut_composes_what_hydra_composes(config):
-    """The plan's validation reuses each group selection's config (lsq.config.composer with
+    """The plan's validation reuses each group selection's config (lsq.run.config.composer with
     reuse_groups); it must give Hydra's config for every condition and every problem."""
     from omegaconf import OmegaConf
 
-    from lsq.config import composer
+    from lsq.run.config import composer
 
     plan = Plan(config, "smoke", validate=False)
     lists = []
@@ -226,7 +226,7 @@ def test_validation_shortcut_composes_what_hydra_composes(config):
 
 
 def test_validation_shortcut_keeps_hydras_errors(config):
-    from lsq.config import composer
+    from lsq.run.config import composer
 
     with composer(reuse_groups=True) as fast, pytest.raises(Exception, match="refrence"):
         fast(["task=bandit", "agent=ls", "agent.refrence=pool"])

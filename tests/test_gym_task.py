@@ -8,12 +8,12 @@ import gymnasium
 import numpy as np
 import pytest
 
-from lsq import config as lsq_config
 from lsq import seeding
 from lsq.engine import open_engine
 from lsq.gym_task.config import GymTaskConfig, ObservationVariable
 from lsq.gym_task.discretise import Discretiser, bin_of
 from lsq.gym_task.engine import LockstepEngine
+from lsq.run import config as lsq_config
 from lsq.td import learn
 from lsq.validation import ConfigError
 
@@ -323,9 +323,9 @@ def test_continuous_actions_without_values_and_bad_reward_bounds_are_refused():
 def test_the_task_yaml_lists_every_field_and_the_domain_is_registered():
     import yaml
 
-    from lsq.config import AGENT_FAMILIES, CONFIG_DIR, SCHEMA_MODULES
     from lsq.engine import DOMAINS
-    from lsq.trial import SIMULATORS
+    from lsq.run.config import AGENT_FAMILIES, CONFIG_DIR, SCHEMA_MODULES
+    from lsq.run.trial import SIMULATORS
 
     listed = yaml.safe_load((CONFIG_DIR / "task" / "gymnasium.yaml").read_text())
     assert set(listed) - {"defaults"} == set(GymTaskConfig.__dataclass_fields__)

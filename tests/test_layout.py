@@ -5,19 +5,22 @@ any depth (an import inside a function runs whenever the function does, so it co
 much as one at the top), relative imports resolved.  ``from pkg import name`` is an edge
 to the module ``pkg.name`` where that is a module, else to ``pkg`` itself.
 
-The layers (``LAYERS``, lowest first): a module may import its own layer and the layers
-below it, never one above; in a layer of peers (the domains; the learners) one package
-does not import another.
+The layers (``LAYERS``, lowest first), each a folder of the package: a module may import
+its own layer and the layers below it, never one above; in a layer of peers (the domains;
+the learners) one package does not import another.
 
-- low level: the lockstep engine, seeding, validation, the episode protocol, the LS model,
-  the episode metrics (``lsq.metrics``) and the small helpers that import nothing of lsq;
-- domains: ``lsq.swing``, ``lsq.acrobot`` and every package of ``lsq.engine.DOMAINS``
-  (and ``LATER_DOMAINS``, being added): model, task, discretiser, engine adapter,
-  metrics, reference controller;
+- low level, the modules in the package root and nothing else (``ROOT_MODULES``): the
+  lockstep engine, seeding, validation, the episode protocol, the LS model, the episode
+  metrics, the task registry and the small helpers;
+- domains: ``lsq.swing``, ``lsq.acrobot`` and every package of ``lsq.engine.DOMAINS``:
+  model, task, discretiser, engine adapter, metrics, reference controller;
 - learners: ``lsq.td`` (the tabular TD agents and their loop) and ``lsq.bandits``;
-- top: ``lsq.studies`` (the calibrations and the agents' checks), the pipeline (plan,
-  trial, tables, stats, figures, claims, report, ...), its config composer and the
-  benchmarks.
+- ``lsq.analysis``: what is concluded (statistics, power, robustness, claims, summary);
+- ``lsq.run``: what is simulated (config, plan, trials, tables, tuning, trajectories);
+  above the analysis, since the plan checks the judges a config names and the tuning
+  selects by the statistics;
+- ``lsq.report``: what is shown (figures, the HTML report);
+- tools: ``lsq.studies`` (the calibrations and the agents' checks) and ``lsq.bench``.
 """
 
 from __future__ import annotations
@@ -30,32 +33,14 @@ import pytest
 from lsq.engine import DOMAINS
 
 PACKAGE = Path(__file__).resolve().parents[1] / "lsq"
-# Domain packages other engineers are adding (before they reach lsq.engine.DOMAINS).
-LATER_DOMAINS = ("lsq.acrobot_v1", "lsq.cartpole")
-PIPELINE = (
-    "lsq.plan", "lsq.trial", "lsq.tables", "lsq.stats", "lsq.figures", "lsq.claims",
-    "lsq.report", "lsq.robustness", "lsq.summary", "lsq.tuning", "lsq.batch",
-    "lsq.trajectories", "lsq.power",
-)  # fmt: skip
+# The low level is the package root: every module directly in lsq/ (a module the pipeline
+# layers import belongs in their folder, not beside these).
+ROOT_MODULES = tuple(
+    "lsq" if p.stem == "__init__" else f"lsq.{p.stem}" for p in sorted(PACKAGE.glob("*.py"))
+)
 # (name, peers: whether its packages may not import each other, its modules or packages)
 LAYERS = (
-    (
-        "low level",
-        False,
-        (
-            "lsq",
-            "lsq.engine",
-            "lsq.seeding",
-            "lsq.validation",
-            "lsq.protocol",
-            "lsq.ls",
-            "lsq.metrics",
-            "lsq.io",
-            "lsq.precision",
-            "lsq.palette",
-            "lsq.registry",
-        ),
-    ),  # fmt: skip
+    ("low level", False, ROOT_MODULES),
     (
         "domains",
         True,
@@ -63,12 +48,14 @@ LAYERS = (
             dict.fromkeys(
                 ["lsq.swing", "lsq.acrobot"]
                 + [module.rsplit(".", 1)[0] for module in DOMAINS.values()]
-                + list(LATER_DOMAINS)
             )
         ),
     ),
     ("learners", True, ("lsq.td", "lsq.bandits")),
-    ("top", False, ("lsq.studies", *PIPELINE, "lsq.config", "lsq.bench")),
+    ("analysis", False, ("lsq.analysis",)),
+    ("run", False, ("lsq.run",)),
+    ("report", False, ("lsq.report",)),
+    ("tools", False, ("lsq.studies", "lsq.bench")),
 )
 
 
@@ -201,7 +188,10 @@ def test_the_graph_sees_the_studies_and_their_imports(graph):
     assert "lsq.studies.common" in graph["lsq.studies.swing_search"]
     assert place("lsq.metrics")[1] == "lsq.metrics"
     assert place("lsq.metrics")[0] == 0
-    assert {"lsq.acrobot_v1", "lsq.cartpole"} <= set(LAYERS[1][2])
+    assert {"lsq.acrobot_v1", "lsq.cartpole", "lsq.gym_task"} <= set(LAYERS[1][2])
+    # the layers are the folders: each pipeline module sits in its layer's folder
+    assert place("lsq.run.plan")[1] == "lsq.run" and place("lsq.report.html")[1] == "lsq.report"
+    assert "lsq.analysis.stats" in graph["lsq.run.plan"]
 
 
 # -- the checker, on small graphs with planted faults --------------------------------------
@@ -217,14 +207,14 @@ def test_imports_are_read_at_any_depth_and_relative_ones_resolved():
         "        from lsq.td.learn import run_chunk\n"
         "    from . import domain\n"
         "    from .config import X\n"
-        "    import lsq.plan\n"
+        "    import lsq.run.plan\n"
     )
     known = {"lsq", "lsq.seeding", "lsq.swing", "lsq.swing.domain", "lsq.swing.config",
-             "lsq.td.learn", "lsq.plan"}  # fmt: skip
+             "lsq.td.learn", "lsq.run.plan"}  # fmt: skip
     found = imports_of(source, "lsq.swing.engine", False, known)
     assert found == {
         "lsq.seeding", "lsq.swing", "lsq.td.learn", "lsq.swing.domain", "lsq.swing.config",
-        "lsq.plan",
+        "lsq.run.plan",
     }  # fmt: skip
     assert imports_of("from . import engine\n", "lsq.swing", True, {"lsq.swing.engine"}) == {
         "lsq.swing.engine"
@@ -250,9 +240,16 @@ def test_a_planted_cycle_is_found_and_named():
     [
         ("lsq.swing.search", "lsq.td.learn", "(domains) imports lsq.td.learn (learners)"),
         ("lsq.acrobot.calibrate", "lsq.td", "(domains) imports lsq.td (learners)"),
-        ("lsq.td.sanity", "lsq.plan", "(learners) imports lsq.plan (top)"),
-        ("lsq.td.learn", "lsq.studies.common", "imports lsq.studies.common (top)"),
-        ("lsq.swing.engine", "lsq.stats", "(domains) imports lsq.stats (top)"),
+        ("lsq.td.sanity", "lsq.run.plan", "(learners) imports lsq.run.plan (run)"),
+        ("lsq.td.learn", "lsq.studies.common", "imports lsq.studies.common (tools)"),
+        (
+            "lsq.swing.engine",
+            "lsq.analysis.stats",
+            "(domains) imports lsq.analysis.stats (analysis)",
+        ),
+        ("lsq.analysis.claims", "lsq.run.plan", "(analysis) imports lsq.run.plan (run)"),
+        ("lsq.run.plan", "lsq.report.html", "(run) imports lsq.report.html (report)"),
+        ("lsq.report.html", "lsq.bench.swing", "(report) imports lsq.bench.swing (tools)"),
         ("lsq.acrobot.engine", "lsq.swing.metrics", "lsq.acrobot and lsq.swing are peers"),
         ("lsq.cartpole.engine", "lsq.acrobot_v1.domain", "are peers"),
         ("lsq.engine", "lsq.swing.engine", "(low level) imports lsq.swing.engine (domains)"),
@@ -265,8 +262,8 @@ def test_a_planted_violation_is_reported(module, target, message):
         "lsq.swing.engine": {"lsq.engine", "lsq.swing.metrics"},
         "lsq.acrobot.engine": {"lsq.engine", "lsq.metrics"},
         "lsq.td.learn": {"lsq.swing.engine", "lsq.acrobot.engine", "lsq.seeding"},
-        "lsq.studies.swing_search": {"lsq.td.learn", "lsq.stats", "lsq.studies.common"},
-        "lsq.plan": {"lsq.claims", "lsq.config"},
+        "lsq.studies.swing_search": {"lsq.td.learn", "lsq.analysis.stats", "lsq.studies.common"},
+        "lsq.run.plan": {"lsq.analysis.claims", "lsq.run.config"},
     }
     assert layer_violations(clean) == []
     planted = {**clean, module: clean.get(module, set()) | {target}}

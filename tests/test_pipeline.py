@@ -193,7 +193,7 @@ def test_rerun_does_nothing(smoke_run):
 def test_snakemake_report_has_captions(smoke_run):
     import zipfile
 
-    from lsq.report import caption
+    from lsq.report.html import caption
 
     run_snakemake(smoke_run, "--cores", "1", "--config", "scale=smoke", "--report", "report.zip")
     assert (smoke_run / "report.zip").stat().st_size > 10_000
@@ -235,7 +235,7 @@ def test_report_in_a_real_browser(smoke_run, repo):
 def test_report_names_a_missing_figure(smoke_run, repo, tmp_path):
     import shutil
 
-    from lsq import report
+    from lsq.report import html as report
 
     results = tmp_path / "results"
     shutil.copytree(
@@ -256,7 +256,7 @@ def test_report_names_a_missing_figure(smoke_run, repo, tmp_path):
 
 
 def test_trajectories_are_recorded_per_condition(smoke_run, capsys):
-    from lsq import trajectories
+    from lsq.run import trajectories
 
     config = yaml.safe_load((smoke_run / "config/config.yaml").read_text())
     conditions = list(config["experiments"]["swing"]["conditions"])

@@ -1,4 +1,4 @@
-"""The power calculation that sizes the robustness experiments (lsq.power), on problems
+"""The power calculation that sizes the robustness experiments (lsq.analysis.power), on problems
 with known answers: the signed-rank test's exact null, its p against scipy's, its size at
 no effect, the normal approximation at large n, and the shipped sizes against it."""
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from lsq import power
-from lsq.plan import Plan
-from lsq.robustness import EFFECT, POWER
+from lsq.analysis import power
+from lsq.analysis.robustness import EFFECT, POWER
+from lsq.run.plan import Plan
 from lsq.validation import ConfigError
 
 

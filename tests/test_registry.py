@@ -16,8 +16,12 @@ import pandas as pd
 import pytest
 from hydra.core.config_store import ConfigStore
 
-from lsq import claims, config, engine, figures, registry, report, stats, summary, trial
-from lsq.plan import Plan
+from lsq import engine, registry
+from lsq.analysis import claims, stats, summary
+from lsq.report import figures
+from lsq.report import html as report
+from lsq.run import config, trial
+from lsq.run.plan import Plan
 from lsq.validation import ConfigError
 
 PACKAGE = "chain_walk_task"
@@ -204,7 +208,7 @@ def test_a_package_only_this_test_has_runs_through_plan_trial_stats_and_claim(ch
     chunks = plan.experiments["chain"].chunks()
     assert len(chunks) == 4  # two conditions x two chunks of three trials
 
-    # the trials: lsq.trial's dispatch to the task's simulator and engine
+    # the trials: lsq.run.trial's dispatch to the task's simulator and engine
     cfgs = [config.compose([*plan.trial_overrides(chunk), "progress=false"]) for chunk in chunks]
     table = pd.concat(trial.run_many(cfgs), ignore_index=True)
     assert len(table) == 2 * 6 * 8  # conditions x trials x episodes

@@ -41,7 +41,7 @@ import pytest
 import yaml
 
 from lsq import io
-from lsq.plan import Plan
+from lsq.run.plan import Plan
 from tests.conftest import (
     REPO,
     keep_experiments,
@@ -356,7 +356,7 @@ def test_merge_reads_only_the_planned_chunks(tmp_path, repeat):
     shutil.copytree(repeat / "results/trials/bandit", work)
     (work / "batch-000/ls/.chunk-000.parquet.abcd.tmp").write_bytes(b"garbage")
     run = subprocess.run(
-        [sys.executable, "-m", "lsq.tables", "--output", str(tmp_path / "t.parquet"),
+        [sys.executable, "-m", "lsq.run.tables", "--output", str(tmp_path / "t.parquet"),
          "--conditions", str(tmp_path / "c.yaml"),
          *(str(work / p.relative_to(repeat / "results/trials/bandit")) for p in chunks)],
         capture_output=True, text=True, cwd=tmp_path,
@@ -412,7 +412,7 @@ def without_labels(data: bytes) -> bytes:
     ids=["empty", "no-footer", "zeroed", "no-labels"],
 )
 def test_damaged_trial_table_is_an_error_naming_it(tmp_path, repeat, damage, message):
-    from lsq import tables
+    from lsq.run import tables
 
     chunks = sorted((repeat / "results/trials/bandit").rglob("chunk-*.parquet"))
     work = tmp_path / "trials"
@@ -444,7 +444,7 @@ def test_diverging_simulation_stops_the_trial_naming_it(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     result = subprocess.run(
-        [sys.executable, "-m", "lsq.trial", *DIVERGING, "experiment=blowup", "problem=stiff",
+        [sys.executable, "-m", "lsq.run.trial", *DIVERGING, "experiment=blowup", "problem=stiff",
          "condition=kp1000", "seed=7", "trials.first=3", "trials.count=2", "progress=false",
          f"output={out / 'chunk-000.parquet'}"],
         capture_output=True, text=True, cwd=tmp_path, timeout=120,
@@ -483,7 +483,7 @@ def build_report(workdir: Path) -> str:
     so the report is built without them (a missing figure is otherwise an error).
     """
     command = [
-        sys.executable, "-m", "lsq.report", "--config", RUN_CONFIG, "--scale", "smoke",
+        sys.executable, "-m", "lsq.report.html", "--config", RUN_CONFIG, "--scale", "smoke",
         "--lock", str(REPO / "environment.lock"), "--template",
         str(REPO / "paper/report.html.j2"), "--results", "results", "--output", REPORT,
         "--without-figures",
@@ -494,7 +494,7 @@ def build_report(workdir: Path) -> str:
 
 
 def test_report_records_provenance(clean, tmp_path):
-    from lsq.report import git_commit
+    from lsq.report.html import git_commit
 
     workdir = tmp_path / "report"
     shutil.copytree(clean, workdir, symlinks=True)

@@ -14,7 +14,10 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from lsq import claims, figures, palette, precision, report, summary  # noqa: E402
+from lsq import precision
+from lsq.analysis import claims, summary  # noqa: E402
+from lsq.report import figures, palette
+from lsq.report import html as report
 
 # --- numbers rounded to their CI's precision ------------------------------------------
 

@@ -10,8 +10,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from lsq import claims, power, robustness, stats, summary
-from lsq.plan import Plan
+from lsq.analysis import claims, power, robustness, stats, summary
+from lsq.run.plan import Plan
 from lsq.validation import ConfigError
 from tests.conftest import trim_claims
 
@@ -544,7 +544,8 @@ def test_claim_4_says_plainly_it_has_no_specifications():
 
 
 def test_specification_curve_sorts_the_effects_and_marks_the_choices():
-    from lsq import figures, report
+    from lsq.report import figures
+    from lsq.report import html as report
 
     rows = pd.DataFrame(
         {"problem": ["a", "a", "b", "b"], "variant": ["v1", "v2", "v1", "v2"],
@@ -568,7 +569,7 @@ def test_specification_curve_sorts_the_effects_and_marks_the_choices():
 
 
 def test_a_second_claims_target_in_the_same_experiment_gets_its_own_colour():
-    from lsq import palette
+    from lsq.report import palette
 
     config = {
         "experiments": {

@@ -12,7 +12,7 @@ import pytest
 import yaml
 from packaging.markers import Marker
 
-from lsq.plan import Plan, load_config_file
+from lsq.run.plan import Plan, load_config_file
 from lsq.validation import ConfigError
 from tests import check_lock
 from tests.conftest import REPO, keep_experiments, snakemake_env

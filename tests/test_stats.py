@@ -6,7 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from lsq import io, stats
+from lsq import io
+from lsq.analysis import stats
 
 
 def test_holm_matches_a_hand_computation():
@@ -131,7 +132,7 @@ def test_results_files_get_the_usual_permissions(tmp_path):
 
 
 def test_late_slope_is_the_least_squares_slope_over_the_last_episodes():
-    from lsq.stats import late_slope
+    from lsq.analysis.stats import late_slope
 
     episodes = np.arange(8)
     rows = pd.DataFrame(

@@ -111,7 +111,7 @@ def test_criterion_5_from_a_later_first_trial_runs_those_trials_of_the_seed(monk
 
 
 def _summaries(at_end: list[float], first: list[float], condition="q_egreedy_tuned"):
-    """Per-trial summaries as lsq.stats writes trials.csv, of one condition, with another
+    """Per-trial summaries as lsq.analysis.stats writes trials.csv, of one condition, with another
     condition's trials (all in a giant swing at the end) beside them."""
     import pandas as pd
 

@@ -77,7 +77,7 @@ def test_hard_variant_keeps_the_domain_as_it_was_and_composes():
     assert list(raw) == [f.name for f in fields(GiantSwingTaskConfig)]
     assert raw.pop("name") == "giant_swing"
     assert raw == HARD
-    from lsq import config as lsq_config
+    from lsq.run import config as lsq_config
 
     lsq_config.register()
     with lsq_config.composer() as compose:

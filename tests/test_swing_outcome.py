@@ -3,7 +3,7 @@
 import numpy as np
 import pandas as pd
 
-from lsq import stats
+from lsq.analysis import stats
 from lsq.metrics import EpisodeAccumulator, giant_window_steps
 from lsq.seeding import trial_seeds
 from lsq.swing.config import GiantSwingTaskConfig
@@ -96,7 +96,7 @@ def test_the_reference_controller_makes_giant_swing_episodes_and_random_actions_
 
 
 def test_giant_swing_figure_draws_both_panels(tmp_path):
-    from lsq import figures
+    from lsq.report import figures
 
     rng = np.random.default_rng(1)
     table = pd.concat(

@@ -120,7 +120,7 @@ def test_today_has_one_source_the_hard_variants_config():
     import ast
     import inspect
 
-    from lsq import config as lsq_config
+    from lsq.run import config as lsq_config
 
     tree = ast.parse(inspect.getsource(search))
     restated = [
@@ -187,7 +187,7 @@ def test_tune_is_the_dags_rule_on_lone_runs_of_every_combination():
     """Each combination's mean is its own lone run's learning reward on the tuning seed's
     trials (the same seeds for every combination), and the pick is the best of them."""
     from lsq import seeding
-    from lsq.stats import learning_mean
+    from lsq.analysis.stats import learning_mean
     from lsq.td.config import QEpsilonGreedyConfig
     from lsq.td.learn import run_chunk
 

@@ -614,7 +614,7 @@ def test_every_config_option_has_an_agent():
 )
 def test_unknown_reconstruction_options_are_refused_naming_the_key(overrides, message):
     """What the plan does before any job: compose the trial config, build its objects."""
-    from lsq.config import compose, to_trial
+    from lsq.run.config import compose, to_trial
 
     with pytest.raises(Exception) as error:  # ConfigError, or Hydra's for a mistyped key
         to_trial(compose(["task=giant_swing", *overrides]))

@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from lsq import tuning
-from lsq.plan import Plan
+from lsq.run import tuning
+from lsq.run.plan import Plan
 from lsq.validation import ConfigError
 
 

@@ -1,5 +1,5 @@
-# The primary config of one chunk of trials: `python -m lsq.trial task=... agent=... ...`.
-# The schema is lsq.config.TrialConfig; a key that is not there is an error.
+# The primary config of one chunk of trials: `python -m lsq.run.trial task=... agent=... ...`.
+# The schema is lsq.run.config.TrialConfig; a key that is not there is an error.
 defaults:
   - base_trial
   - task: bandit

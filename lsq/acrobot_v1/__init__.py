@@ -17,7 +17,7 @@ TASK = TaskSpec(
     schema="lsq.acrobot_v1.config",
     engine="lsq.acrobot_v1.engine",
     analyses=(
-        # robustness (lsq.robustness), paired by trial there
+        # robustness (lsq.analysis.robustness), paired by trial there
         AnalysisSpec(
             "acrobot_v1_robustness",
             "episode",

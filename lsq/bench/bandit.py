@@ -6,7 +6,7 @@ the vectorised one runs ``--runs`` trials at once, the loop its first ``--loop-r
 and the loop's rows are checked equal to the vectorised ones for its trials.
 
 ``peak_rss_mb`` is the peak resident memory of a fresh process that runs one trial job
-(``lsq.trial``) on a paper-scale chunk: ``--memory-runs`` runs x ``--memory-horizon``
+(``lsq.run.trial``) on a paper-scale chunk: ``--memory-runs`` runs x ``--memory-horizon``
 pulls of LS on ``--probs``; measured apart so that the timings above do not inflate it.
 """
 
@@ -91,9 +91,9 @@ def measure_agent(task, agent, args) -> dict:
 # Run in a fresh interpreter by peak_memory: one trial job in-process, then its peak RSS.
 _MEMORY_CHILD = """
 import json, resource, sys
-from lsq import trial
+from lsq.run import trial
 imported = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-sys.argv = ["lsq.trial", *json.loads(sys.argv[1])]
+sys.argv = ["lsq.run.trial", *json.loads(sys.argv[1])]
 trial.main()
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 print(json.dumps({"imported_kib": imported, "peak_kib": peak}))
@@ -103,7 +103,7 @@ print(json.dumps({"imported_kib": imported, "peak_kib": peak}))
 def peak_memory(runs: int, horizon: int, probs: list[float], agent: str = "ls", seed: int = 0):
     """Return the peak RSS (MiB) of a fresh process running one trial job, and its baseline.
 
-    The job is ``lsq.trial``'s Hydra app, as Snakemake runs it, on one chunk of ``runs``
+    The job is ``lsq.run.trial``'s Hydra app, as Snakemake runs it, on one chunk of ``runs``
     runs of ``horizon`` pulls (the task's default checkpoints), its table written to a
     temporary directory.  ``ru_maxrss`` is in KiB on Linux.  The baseline is the peak
     after the imports, before the simulation.

@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from lsq.config import CONFIG_DIR, compose, composer, to_trial
-from lsq.plan import load_config_file
+from lsq.run.config import CONFIG_DIR, compose, composer, to_trial
+from lsq.run.plan import load_config_file
 from lsq.seeding import trial_seeds
 from lsq.td.learn import run_chunk, run_chunks
 

@@ -38,7 +38,7 @@ TASK = TaskSpec(
             figure_names=GOAL_FIGURES,
             levelled=True,
         ),
-        # robustness (lsq.robustness), paired by trial there
+        # robustness (lsq.analysis.robustness), paired by trial there
         AnalysisSpec(
             "cartpole_robustness",
             "episode",

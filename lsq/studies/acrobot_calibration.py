@@ -37,7 +37,7 @@ from lsq.metrics import EpisodeAccumulator
 from lsq.studies.common import random_actions
 
 CALIBRATION_SEED = 20149001
-FINAL_FRACTION = 0.1  # the "end of learning", as lsq.stats: the last 10% of episodes
+FINAL_FRACTION = 0.1  # the "end of learning", as lsq.analysis.stats: the last 10% of episodes
 
 
 def _accumulator(engine: LockstepEngine) -> EpisodeAccumulator:

@@ -12,7 +12,7 @@
 5. Learned by the baseline: under the paper's protocol (1000-step episodes from hanging
    still, the first random, 100 episodes) epsilon-greedy Q-learning (lsq.td, the agent
    the experiments run) ends in a sustained giant swing (``giant_swing_at_end``,
-   lsq.stats) in >= 60% of >= 20 trials, and not trivially: the median
+   lsq.analysis.stats) in >= 60% of >= 20 trials, and not trivially: the median
    ``first_giant_swing_episode`` is >= 5.  ``--trials`` reads an experiment's own trials
    of that agent (the DAG: the main experiment's ``calibration_agent`` condition, its
    per-trial summaries in ``results/stats/{experiment}/trials.csv``;
@@ -270,7 +270,7 @@ def learnability(
     """
     from dataclasses import replace
 
-    from lsq import stats
+    from lsq.analysis import stats
     from lsq.td.config import QEpsilonGreedyConfig
     from lsq.td.learn import run_chunk
 
@@ -326,7 +326,7 @@ def learned_from_trials(
     agent=None,
 ) -> dict:
     """Criterion 5 from an experiment's own trials: ``trials`` holds its per-trial summaries
-    (lsq.stats's ``trials.csv``: ``giant_swing_at_end``, ``first_giant_swing_episode``),
+    (lsq.analysis.stats's ``trials.csv``: ``giant_swing_at_end``, ``first_giant_swing_episode``),
     of which the rows of ``condition`` are judged (``episodes`` per trial, on ``seed``).
 
     Returns what ``learnability`` returns of the per-trial numbers, with ``experiment``
@@ -424,7 +424,7 @@ def main(argv=None) -> None:
     )
     parser.add_argument(
         "--trials",
-        help="criterion 5 from these per-trial summaries (lsq.stats's trials.csv) of an "
+        help="criterion 5 from these per-trial summaries (lsq.analysis.stats's trials.csv) of an "
         "experiment's trials, not simulated; with --experiment, --condition and --seed",
     )
     parser.add_argument("--experiment", help="with --trials: the experiment they are of")
@@ -432,7 +432,7 @@ def main(argv=None) -> None:
     parser.add_argument("--seed", type=int, help="with --trials: the experiment's seed")
     parser.add_argument(
         "--overrides",
-        help="a JSON list of a trial's Hydra overrides (as python -m lsq.trial takes them): "
+        help="a JSON list of a trial's Hydra overrides (as python -m lsq.run.trial takes them): "
         "calibrate its task instead of the defaults",
     )
     parser.add_argument(
@@ -450,7 +450,7 @@ def main(argv=None) -> None:
         parser.error(f"--agent {args.agent!r}: {error}")
     cfg = GiantSwingTaskConfig()
     if args.overrides:
-        from lsq import config as lsq_config
+        from lsq.run import config as lsq_config
 
         lsq_config.register()
         with lsq_config.composer() as compose:
@@ -557,7 +557,7 @@ def criteria(stability: dict, randomness: dict, controller: dict, learnable: dic
         "trials", "episodes", "seed", "first_trial", "agent", "giant_swing_at_end",
         "giant_swing_at_end_ci", "median_first_giant_swing_episode",
     )  # fmt: skip
-    # read from an experiment's trials: which experiment and condition (lsq.report names them)
+    # read from an experiment's trials: which experiment and condition (lsq.report.html names them)
     source = [k for k in ("experiment", "condition") if learnable and k in learnable]
     out["learnable"] = (
         {"passed": None}

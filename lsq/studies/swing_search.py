@@ -28,7 +28,7 @@ never an experiment's):
 With a ``tuning`` entry in the spec (the fifth pass) criterion 5's agent is not fixed:
 each candidate domain first replicates the DAG's equal tuning of epsilon-greedy Q-learning
 on it (``tune``: every combination of ``tuning.grid`` for ``trials`` x ``episodes`` on the
-search's own tuning seed, the best mean of ``metric``, lsq.tuning's rule), and the
+search's own tuning seed, the best mean of ``metric``, lsq.run.tuning's rule), and the
 screen and criterion 5 run that pick; ``criterion_5_seeds`` lists the seeds whose
 ``learn_trials`` each criterion 5 pools, and ``pick.min_wilson_low`` asks the pooled
 Wilson 95% lower bound of ``giant_swing_at_end`` to reach it as well.
@@ -107,10 +107,10 @@ TODAY_TASK = "giant_swing_hard"  # config/hydra/task/giant_swing_hard.yaml
 
 @cache
 def today_domain() -> GiantSwingTaskConfig:
-    """Return the task variant TODAY_TASK as Hydra composes it (lsq.config), its only source."""
+    """Return the task variant TODAY_TASK as Hydra composes it (lsq.run.config), its only source."""
     from omegaconf import OmegaConf
 
-    from lsq import config as lsq_config
+    from lsq.run import config as lsq_config
 
     lsq_config.register()
     return OmegaConf.to_object(lsq_config.compose([f"task={TODAY_TASK}"]).task)
@@ -195,8 +195,9 @@ def candidates(spec: dict) -> list[dict]:
 def tuning_spec(spec: dict) -> dict | None:
     """Return the spec's ``tuning`` with its defaults (module docstring), or None; refuse
     an unknown key, a grid over anything but the agent's knobs, an empty range, a size
-    below one or a metric that is not a summary of the giant swing (lsq.stats), naming it."""
-    from lsq.stats import ANALYSES
+    below one or a metric that is not a summary of the giant swing (lsq.analysis.stats),
+    naming it."""
+    from lsq.analysis.stats import ANALYSES
 
     tuning = spec.get("tuning")
     if tuning is None:
@@ -239,15 +240,15 @@ def tune(
     ``trials`` x ``episodes`` (the first random, 1000 steps, from hanging still: the
     swing_tuning experiment's protocol), every combination on the same trial seeds of
     ``tuning["seed"]`` (as the DAG's conditions share theirs), stacked in one engine; the
-    pick is lsq.tuning.select's: the best mean over trials of the summary ``metric``, in
+    pick is lsq.run.tuning.select's: the best mean over trials of the summary ``metric``, in
     its direction, the first of ties.  Returns the pick's agent parameters, every
     combination's mean and the wall time.
     """
     import pandas as pd
 
     from lsq import seeding
-    from lsq import tuning as equal_tuning
-    from lsq.stats import ANALYSES
+    from lsq.analysis.stats import ANALYSES
+    from lsq.run import tuning as equal_tuning
     from lsq.td.learn import run_chunks
 
     start = time.perf_counter()
@@ -264,7 +265,7 @@ def tune(
     tables = run_chunks(items, threads=threads)
     metric = tuning["metric"]
     summary = next(s for s in ANALYSES["swing"].summaries if s.name == metric)
-    names = [str(i) for i in range(len(combos))]  # the combinations as lsq.tuning's conditions
+    names = [str(i) for i in range(len(combos))]  # the combinations as lsq.run.tuning's conditions
     trials = pd.concat(
         [pd.DataFrame({"condition": name, metric: summary.compute(table).to_numpy()})
          for name, table in zip(names, tables, strict=True)]

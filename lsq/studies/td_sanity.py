@@ -266,8 +266,8 @@ def experiment_configs(config_path: Path = CONFIG) -> dict[str, QLearningConfig]
     the first problem where the trial does not name one; a sweep's per-problem numbers are
     not included).  Conditions whose overrides come from a tuning experiment's selection
     are known only after it has run; its candidates are conditions of their own."""
-    from lsq.config import composer, to_trial
-    from lsq.plan import Experiment
+    from lsq.run.config import composer, to_trial
+    from lsq.run.plan import Experiment
     from lsq.td.config import SCHEMAS
 
     config = yaml.safe_load(Path(config_path).read_text())

@@ -54,11 +54,11 @@ TASK = TaskSpec(
             figure_names=("sensitivity_final_reward", "sensitivity_learning_reward"),
             levelled=True,
         ),
-        # equal tuning (lsq.tuning): every candidate's summaries; no target, so no tests
+        # equal tuning (lsq.run.tuning): every candidate's summaries; no target, so no tests
         AnalysisSpec(
             "swing_tuning", "episode", ("reward",), SWING_SUMMARIES, False, "experiment", "tuning"
         ),
-        # robustness (lsq.robustness): LS-Q variants x domain variants against the tuned
+        # robustness (lsq.analysis.robustness): LS-Q variants x domain variants against the tuned
         # baselines, paired by trial there (same seed, same random first episode)
         AnalysisSpec(
             "swing_robustness",

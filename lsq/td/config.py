@@ -1,6 +1,6 @@
 """Structured configs of the tabular TD agents (Hydra group ``agent``, docs/methods.md section 3).
 
-Each dataclass is registered by ``lsq/config.py`` as ``agent/base_<name>``; the YAML files
+Each dataclass is registered by ``lsq/run/config.py`` as ``agent/base_<name>``; the YAML files
 in ``config/hydra/agent/`` put their values on top.  ``__post_init__`` validates, so a
 bad override fails when the config is turned into objects, before any simulation.
 """

@@ -1,5 +1,5 @@
 # Statistics with confidence intervals and tests, then the figures, per experiment.
-from lsq.palette import experiment_colours
+from lsq.report.palette import experiment_colours
 
 
 rule stats:
@@ -23,7 +23,7 @@ rule stats:
         # one condition, or several as a,b (names have no commas)
         target=lambda w: ",".join(PLAN.experiments[w.experiment].targets),
     shell:
-        "{params.python} -m lsq.stats --analysis {params.analysis:q} --target={params.target:q} "
+        "{params.python} -m lsq.analysis.stats --analysis {params.analysis:q} --target={params.target:q} "
         "--outdir results/stats/{wildcards.experiment} {input:q} > {log:q} 2>&1"
 
 
@@ -40,10 +40,10 @@ rule robustness:
         "../envs/lsq.yaml"
     params:
         python=PYTHON,
-        # the variants and baselines, declared in config.yaml (lsq.robustness)
+        # the variants and baselines, declared in config.yaml (lsq.analysis.robustness)
         spec=lambda w: json.dumps(PLAN.robustness_spec(w.experiment)),
     shell:
-        "{params.python} -m lsq.robustness --trials {input.trials:q} --spec {params.spec:q} "
+        "{params.python} -m lsq.analysis.robustness --trials {input.trials:q} --spec {params.spec:q} "
         "--output {output:q} > {log:q} 2>&1"
 
 
@@ -97,7 +97,7 @@ rule trajectories:
     params:
         python=PYTHON,
     shell:
-        "{params.python} -m lsq.trajectories --table {input.table:q} --conditions {input.conditions:q} "
+        "{params.python} -m lsq.run.trajectories --table {input.table:q} --conditions {input.conditions:q} "
         "--trials {input.trials:q} --condition {wildcards.condition:q} "
         "--output {output:q} > {log:q} 2>&1"
 
@@ -126,7 +126,7 @@ rule figures:
     params:
         python=PYTHON,
         analysis=lambda w: PLAN.analysis(w.experiment),
-        # one colour per condition in every figure (lsq.palette: read from the config)
+        # one colour per condition in every figure (lsq.report.palette: read from the config)
         colours=lambda w: json.dumps(experiment_colours(config, w.experiment)),
         trajectories=lambda w, input: (
             "--trajectories " + " ".join(map(shlex.quote, input.trajectories))
@@ -134,7 +134,7 @@ rule figures:
             else ""
         ),
     shell:
-        "{params.python} -m lsq.figures --analysis {params.analysis:q} --table {input.table:q} "
+        "{params.python} -m lsq.report.figures --analysis {params.analysis:q} --table {input.table:q} "
         "--conditions {input.conditions:q} {params.trajectories} --colours {params.colours:q} "
         "--stats results/stats/{wildcards.experiment} --outdir {output:q} > {log:q} 2>&1"
 
@@ -153,8 +153,8 @@ checkpoint tuning:
         "../envs/lsq.yaml"
     params:
         python=PYTHON,
-        # the selection rule and every candidate, declared in config.yaml (lsq.tuning)
+        # the selection rule and every candidate, declared in config.yaml (lsq.run.tuning)
         spec=lambda w: json.dumps(PLAN.tuning_spec(w.experiment)),
     shell:
-        "{params.python} -m lsq.tuning --trials {input.trials:q} --spec {params.spec:q} "
+        "{params.python} -m lsq.run.tuning --trials {input.trials:q} --spec {params.spec:q} "
         "--output {output:q} > {log:q} 2>&1"

@@ -15,7 +15,7 @@ def trajectories_of(wildcards):
 
 
 def robustness_of(wildcards):
-    """A robustness experiment's figures draw its specification curves (lsq.robustness)."""
+    """A robustness experiment's figures draw its specification curves (lsq.analysis.robustness)."""
     if wildcards.experiment in PLAN.robustness_experiments():
         return {"robustness": f"results/stats/{wildcards.experiment}/robustness.csv"}
     return {}

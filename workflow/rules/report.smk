@@ -40,6 +40,6 @@ rule report:
         python=PYTHON,
     shell:
         # the scale is the run config's own (a literal param here trips the linter)
-        "{params.python} -m lsq.report --config {input.config:q} "
+        "{params.python} -m lsq.report.html --config {input.config:q} "
         "--lock {input.lock:q} --template {input.template:q} --results results "
         "--output {output:q} > {log:q} 2>&1"

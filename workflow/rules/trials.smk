@@ -1,10 +1,10 @@
-# One job per chunk of trials: `python -m lsq.trial` with the chunk's Hydra overrides, or,
-# for an experiment with `batch`, `python -m lsq.batch` for several problems at once (and
+# One job per chunk of trials: `python -m lsq.run.trial` with the chunk's Hydra overrides, or,
+# for an experiment with `batch`, `python -m lsq.run.batch` for several problems at once (and
 # for one with `tuning.stack`, for a tuning group's candidates at once).
 
 
 # A batch-NNN problem directory or a stack-NNN condition directory (never a problem's or a
-# condition's name: lsq.plan refuses those) is a batch job.
+# condition's name: lsq.run.plan refuses those) is a batch job.
 ruleorder: trial_batch > trial
 
 
@@ -28,7 +28,7 @@ rule trial:
             PLAN.chunk(w.experiment, w.problem, w.condition, w.chunk), chunk_selection(w)
         ),
     shell:
-        "{params.python} -m lsq.trial {params.overrides:q} threads={threads} "
+        "{params.python} -m lsq.run.trial {params.overrides:q} threads={threads} "
         "output={output.table:q} > {log:q} 2>&1"
 
 
@@ -57,7 +57,7 @@ rule trial_batch:
             )
         ],
     shell:
-        "{params.python} -m lsq.batch {params.problems:q} --threads {threads} "
+        "{params.python} -m lsq.run.batch {params.problems:q} --threads {threads} "
         "--output {output.table:q} > {log:q} 2>&1"
 
 
@@ -78,5 +78,5 @@ rule table:
     params:
         python=PYTHON,
     shell:
-        "{params.python} -m lsq.tables --output {output.table:q} --conditions {output.conditions:q} "
+        "{params.python} -m lsq.run.tables --output {output.table:q} --conditions {output.conditions:q} "
         "{input.tables:q} > {log:q} 2>&1"

@@ -39,7 +39,7 @@ $defs:
         required: [metric]
         additionalProperties: false
         properties:
-          metric: {type: string, description: a per-trial summary of the analysis (lsq.stats)}
+          metric: {type: string, description: a per-trial summary of the analysis (lsq.analysis.stats)}
       groups:
         type: object
         minProperties: 1
@@ -96,7 +96,7 @@ properties:
           type: string
           description: >-
             how its results are analysed: an analysis of lsq.registry (each task's, and the
-            shared episodic, task_tuning, task_sensitivity), checked by lsq.plan
+            shared episodic, task_tuning, task_sensitivity), checked by lsq.run.plan
         seed: {type: integer, minimum: 0}
         target:
           description: the condition (or conditions) compared against every other one
@@ -107,7 +107,7 @@ properties:
           type: object
           description: >-
             specifications = variants x problems, each variant against the best of the
-            baselines (lsq.robustness)
+            baselines (lsq.analysis.robustness)
           required: [variants, baselines]
           additionalProperties: false
           properties:
@@ -116,7 +116,7 @@ properties:
             power:
               type: object
               description: >-
-                what each specification's test is sized for (lsq.power): a standardised
+                what each specification's test is sized for (lsq.analysis.power): a standardised
                 paired effect and the power to detect it after Holm
               additionalProperties: false
               properties:

@@ -37,8 +37,8 @@ default-resources:
   # constraint: "intel"
   # slurm_extra: "'--mail-type=FAIL'"
 
-# The heavy jobs are the trial chunks: one `python -m lsq.trial` each (rule trial), or
-# `python -m lsq.batch` for a batch of problems or a tuning group's candidates (rule
+# The heavy jobs are the trial chunks: one `python -m lsq.run.trial` each (rule trial), or
+# `python -m lsq.run.batch` for a batch of problems or a tuning group's candidates (rule
 # trial_batch), one thread (the rules' `threads: 1`).  A paper-scale giant-swing chunk
 # (50 trials x 100 episodes x 1000 steps) is the longest job of the pipeline, minutes on
 # one core of the development machine (the whole paper-scale DAG is budgeted at 40 min

@@ -39,7 +39,7 @@ BATCH_PATTERN = re.compile(f"^{BATCH_REGEX}$")
 # (``tuning.stack``), in place of a condition's name.
 STACK_REGEX = r"stack-[0-9]+"
 STACK_PATTERN = re.compile(f"^{STACK_REGEX}$")
-# The problem wildcard of a job that runs ``lsq.batch``: a batch of problems, or any
+# The problem wildcard of a job that runs ``lsq.run.batch``: a batch of problems, or any
 # problem whose condition directory is a stack (the lookahead reads the path's next part).
 BATCH_JOB_REGEX = rf"{BATCH_REGEX}|[^/]+(?=/{STACK_REGEX}/)"
 
@@ -168,7 +168,7 @@ class Chunk:
 
     @property
     def batched(self) -> bool:
-        """Return whether this job simulates several problems or conditions (lsq.batch)."""
+        """Return whether this job simulates several problems or conditions (lsq.run.batch)."""
         return bool(BATCH_PATTERN.match(self.group)) or bool(self.stacked)
 
 
@@ -184,7 +184,7 @@ class Experiment:
 
     def __post_init__(self) -> None:
         check_name("experiment", self.name)
-        from lsq.stats import check_analysis
+        from lsq.analysis.stats import check_analysis
 
         check_analysis(self.spec.get("analysis"), f"experiment {self.name!r}")
         problems = dict(self.spec.get("problems") or {})
@@ -259,7 +259,7 @@ class Experiment:
 
     def _check_robustness(self) -> None:
         """Raise ConfigError unless the ``robustness`` block names LS-Q conditions as its
-        variants and at least one other condition as its baselines (lsq.robustness)."""
+        variants and at least one other condition as its baselines (lsq.analysis.robustness)."""
         robust = self.spec["robustness"]
         where = f"experiment {self.name!r}, robustness"
         baselines = list(robust.get("baselines") or [])
@@ -298,7 +298,7 @@ class Experiment:
         Every group must try the same number of configurations (equal tuning budget), and
         the selection rule must name a summary of the experiment's analysis.
         """
-        from lsq.stats import ANALYSES
+        from lsq.analysis.stats import ANALYSES
 
         tuning = self.spec["tuning"]
         summaries = {s.name for s in ANALYSES[self.spec["analysis"]].summaries}
@@ -422,7 +422,7 @@ class Experiment:
         """Return the Hydra overrides of a (problem, condition), without chunk or output.
 
         A tuned condition takes its overrides from ``selection`` (the tuning experiment's
-        choice: group -> overrides, see :mod:`lsq.tuning`); it is required for those.
+        choice: group -> overrides, see :mod:`lsq.run.tuning`); it is required for those.
         """
         if condition in self.tuned:
             tuning, group = self.tuned[condition]
@@ -527,8 +527,8 @@ class Plan:
 
     def check_claims(self) -> None:
         """Raise ConfigError if a claim names an unknown judge, experiment, condition or
-        family (lsq.claims.check_families)."""
-        from lsq.claims import JUDGES, RENAMED_JUDGES, check_families
+        family (lsq.analysis.claims.check_families)."""
+        from lsq.analysis.claims import JUDGES, RENAMED_JUDGES, check_families
 
         for name, claim in (self.config.get("claims") or {}).items():
             where = f"claim {name!r}"
@@ -568,7 +568,7 @@ class Plan:
                     )
             first = claim.get("first")
             if first is not None:
-                from lsq.stats import ANALYSES
+                from lsq.analysis.stats import ANALYSES
 
                 for experiment in named:
                     analysis = self.experiments[experiment].spec.get("analysis")
@@ -617,9 +617,9 @@ class Plan:
 
         Composing with Hydra costs ~0.1 s per config.  With ``cache`` (a JSON file), lists
         of overrides already found valid against the same config tree and schema code
-        (see :func:`lsq.config.fingerprint`) are not composed again.
+        (see :func:`lsq.run.config.fingerprint`) are not composed again.
         """
-        from lsq.config import composer, fingerprint, to_trial
+        from lsq.run.config import composer, fingerprint, to_trial
 
         known = _read_cache(cache, fingerprint()) if cache else set()
         todo = []
@@ -764,7 +764,7 @@ class Plan:
         return [name for name, e in self.experiments.items() if e.tuning_groups]
 
     def tuning_spec(self, experiment: str) -> dict:
-        """Return what :mod:`lsq.tuning` needs to select: the rule and every candidate."""
+        """Return what :mod:`lsq.run.tuning` needs to select: the rule and every candidate."""
         spec = self.experiments[experiment]
         return {
             "experiment": experiment,
@@ -777,13 +777,13 @@ class Plan:
         }
 
     def robustness_experiments(self) -> list[str]:
-        """Return the experiments with a ``robustness`` block (lsq.robustness)."""
+        """Return the experiments with a ``robustness`` block (lsq.analysis.robustness)."""
         return [name for name, e in self.experiments.items() if "robustness" in e.spec]
 
     def robustness_spec(self, experiment: str) -> dict:
-        """Return what :mod:`lsq.robustness` needs: the variants, the baselines, the
+        """Return what :mod:`lsq.analysis.robustness` needs: the variants, the baselines, the
         analysis whose summaries the trials hold and the effect its power is sized for."""
-        from lsq.robustness import EFFECT
+        from lsq.analysis.robustness import EFFECT
 
         robust = self.experiments[experiment].spec["robustness"]
         return {

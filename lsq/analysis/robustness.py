@@ -7,10 +7,10 @@ is the variant minus the *best* baseline on that problem (the baseline with the 
 mean of that metric: higher, or lower where lower is better), paired by trial: trial i of
 every condition runs on the same seed, so the same random first episode (lsq.seeding),
 and the difference is taken per trial.  Each effect has a 95% percentile-bootstrap CI
-(:func:`lsq.stats.bootstrap_mean_ci` of the per-trial differences) and a Wilcoxon
-signed-rank test (:func:`lsq.stats.compare`), Holm-corrected within each (problem,
+(:func:`lsq.analysis.stats.bootstrap_mean_ci` of the per-trial differences) and a Wilcoxon
+signed-rank test (:func:`lsq.analysis.stats.compare`), Holm-corrected within each (problem,
 metric): the variants on one problem, as the main experiment's tests.csv corrects within
-each (problem, metric).  Each row carries the power of its test (lsq.power: the
+each (problem, metric).  Each row carries the power of its test (lsq.analysis.power: the
 probability of detecting a standardised paired effect of ``power.effect`` at its size
 after Holm over its family), the variant's own gain over the random level (does it learn
 in this specification?) and whether any baseline learns on the problem (a problem where
@@ -21,7 +21,7 @@ nothing).
 reading does not learn, the baseline does not learn) by the rules in ``RULES``
 (docs/design.md, "Robustness of the verdicts").
 
-    python -m lsq.robustness --trials results/stats/swing_robustness/trials.csv \
+    python -m lsq.analysis.robustness --trials results/stats/swing_robustness/trials.csv \
         --spec '{"variants": [...], "baselines": [...], "analysis": "swing_robustness"}' \
         --output results/stats/swing_robustness/robustness.csv
 """
@@ -35,10 +35,10 @@ import numpy as np
 import pandas as pd
 
 from lsq import io
-from lsq.power import paired_power
-from lsq.stats import ALPHA, analyses, bootstrap_mean_ci, compare, holm
+from lsq.analysis.power import paired_power
+from lsq.analysis.stats import ALPHA, analyses, bootstrap_mean_ci, compare, holm
 
-# The claims' metrics (lsq.stats summaries): claim 2's, claim 3's two loop measures, and
+# The claims' metrics (lsq.analysis.stats summaries): claim 2's, claim 3's two loop measures, and
 # the end of learning (claim 3's "ends worse" rule): the sustained giant swing, or the
 # goal's success rate on the tasks with a goal.  A metric the task lacks gives no row.
 METRICS = (
@@ -52,7 +52,7 @@ END_METRICS = ("giant_swing_at_end", "success_at_end")
 GAIN = "gain_over_random"
 BETTER, WORSE, NEITHER = "variant better", "variant worse", "no significant difference"
 # The standardised paired effect each test is sized to detect, and the power asked of it
-# (a robustness block's ``power``; lsq.power, docs/design.md).
+# (a robustness block's ``power``; lsq.analysis.power, docs/design.md).
 EFFECT, POWER = 0.8, 0.8
 # A specification's outcome, by cause: the claim's rule decides only where both sides learn.
 HOLDS, FAILS, INCONCLUSIVE = "holds", "fails", "inconclusive"
@@ -62,7 +62,7 @@ OUTCOMES = (HOLDS, FAILS, INCONCLUSIVE, READING_STILL, BASELINE_STILL)
 
 
 def lower_is_better(metric: str, analysis: str | None = None) -> bool:
-    """Return whether a smaller value of ``metric`` is better (lsq.stats' Summary) in
+    """Return whether a smaller value of ``metric`` is better (lsq.analysis.stats' Summary) in
     ``analysis``, or in the first analysis that has it."""
     known = analyses()
     for name in [analysis] if analysis else list(known):
@@ -104,7 +104,7 @@ def effects(
 ) -> pd.DataFrame:
     """Return one row per (problem, variant, metric): the variant minus the best baseline.
 
-    ``trials``: per-trial summaries (``trials.csv`` of lsq.stats: problem, condition,
+    ``trials``: per-trial summaries (``trials.csv`` of lsq.analysis.stats: problem, condition,
     trial and one column per summary of ``analysis``).  A metric the table lacks, or that
     no trial measured (e.g. no greedy evaluation), gives no row.
     """
@@ -202,7 +202,7 @@ def _avoids_loops(rows: dict[str, pd.Series]) -> str:
     return INCONCLUSIVE
 
 
-# judge (lsq.claims) -> how one specification decides the claim, once both sides learn.
+# judge (lsq.analysis.claims) -> how one specification decides the claim, once both sides learn.
 RULES = {
     "learns_faster": _learns_faster,
     "avoids_stagnant_loops": _avoids_loops,
@@ -288,7 +288,7 @@ def claim_counts(robust: pd.DataFrame, judge: str) -> dict | None:
 def main(argv: list[str] | None = None) -> None:
     """Command line: the robustness rows of one experiment."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", required=True, help="trials.csv of lsq.stats")
+    parser.add_argument("--trials", required=True, help="trials.csv of lsq.analysis.stats")
     parser.add_argument("--spec", required=True, help='JSON: {"variants": [..], "baselines": [..]}')
     parser.add_argument("--output", required=True)
     args = parser.parse_args(argv)

@@ -23,7 +23,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from lsq import registry
 from lsq.validation import ConfigError, check_range
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "config" / "hydra"
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "config" / "hydra"
 
 
 def schema_modules() -> tuple[str, ...]:
@@ -45,7 +45,7 @@ def __getattr__(name: str):
         return schema_modules()
     if name == "AGENT_FAMILIES":
         return agent_families()
-    raise AttributeError(f"module 'lsq.config' has no attribute {name!r}")
+    raise AttributeError(f"module 'lsq.run.config' has no attribute {name!r}")
 
 
 @dataclass
@@ -62,7 +62,7 @@ class ChunkConfig:
 
 @dataclass
 class TrialConfig:
-    """One chunk of trials of one condition: what ``python -m lsq.trial`` runs."""
+    """One chunk of trials of one condition: what ``python -m lsq.run.trial`` runs."""
 
     task: Any = MISSING
     agent: Any = MISSING
@@ -128,7 +128,7 @@ def fingerprint() -> str:
     validated override lists is only trusted while this is unchanged.
     """
     digest = hashlib.sha256()
-    package = Path(__file__).resolve().parent
+    package = Path(__file__).resolve().parents[1]
     sources = [Path(__file__), package / "validation.py", package / "registry.py"]
     modules = [*registry.PACKAGES, *schema_modules()]  # the declarations, the schemas
     sources += [Path(importlib.util.find_spec(m).origin) for m in modules]

@@ -1,14 +1,15 @@
 """The self-contained HTML report of a run: what was run, methods, results, claims, provenance.
 
-    python -m lsq.report --config results/run/config.yaml \
+    python -m lsq.report.html --config results/run/config.yaml \
         --lock environment.lock --template paper/report.html.j2 --results results \
         --output paper/build/report.html
 
 Figures are embedded (base64 PNG and GIF), so the file opens from disk in any browser.
-Every number comes from the files under ``--results``; every verdict from :mod:`lsq.claims`,
-its headline and decisive effects from :mod:`lsq.summary`.  The page opens on the verdicts
-(a summary and a forest plot of the decisive effects), then one section per claim with
-its deciding figure; every figure's caption is the one ``snakemake --report`` shows
+Every number comes from the files under ``--results``; every verdict from
+:mod:`lsq.analysis.claims`, its headline and decisive effects from
+:mod:`lsq.analysis.summary`.  The page opens on the verdicts (a summary and a forest
+plot of the decisive effects), then one section per claim with its deciding figure;
+every figure's caption is the one ``snakemake --report`` shows
 (``workflow/report/figures.rst``).  A figure that an experiment must have and that is
 missing stops the report with its name (exit status 1).
 """
@@ -34,13 +35,14 @@ import pandas as pd
 import yaml
 from markupsafe import Markup
 
-from lsq import __version__, claims, io, precision, registry, summary
-from lsq.plan import Plan
-from lsq.stats import read_stats
+from lsq import __version__, io, precision, registry
+from lsq.analysis import claims, summary
+from lsq.analysis.stats import read_stats
+from lsq.run.plan import Plan
+from lsq.run.tuning import read_selection
 from lsq.swing.config import GiantSwingTaskConfig
-from lsq.tuning import read_selection
 
-CAPTIONS = Path(__file__).resolve().parent.parent / "workflow" / "report" / "figures.rst"
+CAPTIONS = Path(__file__).resolve().parents[2] / "workflow" / "report" / "figures.rst"
 CSS_PX_PER_INCH = 96
 LONG_TABLE = 8  # evidence tables longer than this many rows start collapsed
 
@@ -56,7 +58,7 @@ def __getattr__(name: str):
         return levelled()
     if name == "DECIDING":  # judge -> (analysis, figure) of its deciding figures, in order
         return registry.deciding()
-    raise AttributeError(f"module 'lsq.report' has no attribute {name!r}")
+    raise AttributeError(f"module 'lsq.report.html' has no attribute {name!r}")
 
 
 class MissingFigure(Exception):
@@ -279,8 +281,8 @@ def plain_table(frame: pd.DataFrame) -> Markup:
 
 
 def forest_rows(effects: pd.DataFrame, families: list[dict]) -> pd.DataFrame:
-    """Return the forest plot's rows (lsq.figures.forest_plots' columns) from the claims'
-    decisive effects (with lsq.claims.standardised's columns, ``claim_id``, ``task`` and
+    """Return the forest plot's rows (lsq.report.figures.forest_plots' columns) from the claims'
+    decisive effects (with lsq.analysis.claims.standardised's columns, ``claim_id``, ``task`` and
     ``verdict``), grouped by family (``families``: the report's family views) and task."""
     rows = []
     for family in families:
@@ -316,7 +318,7 @@ def forest_rows(effects: pd.DataFrame, families: list[dict]) -> pd.DataFrame:
 
 def embed_figure(fig, alt: str) -> Markup:
     """Return a matplotlib figure as an embedded PNG <img> at its printed size (closed)."""
-    from lsq import figures
+    from lsq.report import figures
 
     buffer = bytes_io.BytesIO()
     fig.savefig(buffer, format="png", dpi=figures.DPI, bbox_inches="tight")
@@ -331,11 +333,11 @@ def embed_figure(fig, alt: str) -> Markup:
 
 def forest(effects: pd.DataFrame, families: list[dict]) -> list[Markup]:
     """Return the forest plot of every claim's decisive effects, embedded: one image per
-    printed page (lsq.figures.forest_plots); empty without an effect."""
+    printed page (lsq.report.figures.forest_plots); empty without an effect."""
     rows = forest_rows(effects, families)
     if rows.empty:
         return []
-    from lsq import figures
+    from lsq.report import figures
 
     pages = figures.forest_plots(rows)
     images = []
@@ -370,7 +372,7 @@ def robustness_by_task(claim_specs: dict, evidence: dict) -> dict[str, pd.DataFr
 def specification_curves(robusts: dict[str, pd.DataFrame]) -> Markup | str:
     """Return the tasks' specification curves of claim 2's metric side by side, embedded,
     or "" without two tasks' studies."""
-    from lsq import figures
+    from lsq.report import figures
 
     if len(robusts) < 2:
         return ""
@@ -500,8 +502,8 @@ def calibration_of(results: Path, name: str, per_trial: pd.DataFrame) -> dict | 
 
 def experiment_figures(results: Path, name: str, analysis: str, conditions: list[str]) -> dict:
     """Return {stem: figure entry} of every figure of the experiment; raise MissingFigure
-    naming the first one lsq.figures should have written and did not."""
-    from lsq import figures
+    naming the first one lsq.report.figures should have written and did not."""
+    from lsq.report import figures
 
     directory = results / "figures" / name
     for expected in figures.expected_figures(analysis, conditions):
@@ -724,7 +726,7 @@ def build(args: argparse.Namespace) -> str:
         for member in family["members"][1:]:
             member["head"] = family["head"]
     effects = pd.concat(decisive, ignore_index=True) if decisive else pd.DataFrame()
-    repo = Path(__file__).resolve().parent.parent
+    repo = Path(__file__).resolve().parents[2]
     provenance = {
         "commit": git_commit(repo),
         "lsq_version": __version__,
@@ -744,7 +746,7 @@ def build(args: argparse.Namespace) -> str:
         undefined=jinja2.StrictUndefined,
     )
     template = env.get_template(Path(args.template).name)
-    from lsq.figures import FOREST_CAP_SD
+    from lsq.report.figures import FOREST_CAP_SD
 
     return template.render(
         experiments=experiments,

@@ -1,6 +1,6 @@
 """Re-simulate chosen trials of a giant-swing experiment and record their motion.
 
-    python -m lsq.trajectories --table results/tables/swing.parquet \
+    python -m lsq.run.trajectories --table results/tables/swing.parquet \
         --conditions results/tables/swing.conditions.yaml \
         --trials results/stats/swing/trials.csv --condition ls_q \
         --output results/trajectories/swing/ls_q.parquet
@@ -22,8 +22,8 @@ import pandas as pd
 import yaml
 
 from lsq import io, seeding
-from lsq.config import compose, to_trial
-from lsq.stats import typical_trials
+from lsq.analysis.stats import typical_trials
+from lsq.run.config import compose, to_trial
 from lsq.td import learn
 
 
@@ -72,7 +72,7 @@ def resimulate(cfg: dict, trials: list[int], expected: pd.DataFrame) -> pd.DataF
 
 
 def _value(value) -> str:
-    from lsq.plan import format_value
+    from lsq.run.plan import format_value
 
     return "null" if value is None else format_value(value)
 

@@ -1,12 +1,12 @@
 """Figures of one experiment, from its results table and statistics (seaborn).
 
-    python -m lsq.figures --analysis bandit --table results/tables/bandit.parquet \
+    python -m lsq.report.figures --analysis bandit --table results/tables/bandit.parquet \
         --stats results/stats/bandit --outdir results/figures/bandit
 
 Every figure is written as PNG and PDF and is a function of the tidy tables only.
 
 Style (issue 13): a condition has one colour in every figure (``--colours``, from
-:mod:`lsq.palette`; the target and its baseline drawn strongest); figures are at most
+:mod:`lsq.report.palette`; the target and its baseline drawn strongest); figures are at most
 ``MAX_WIDTH_IN`` wide with no font under ``MIN_FONT_PT``, so that shown at their size in the
 report, or printed on A4, their text is at least 80% of the body text's size.
 """
@@ -27,8 +27,9 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
-from lsq import io, palette, precision, registry  # noqa: E402
-from lsq.stats import read_stats, typical_trials  # noqa: E402
+from lsq import io, precision, registry  # noqa: E402
+from lsq.analysis.stats import read_stats, typical_trials  # noqa: E402
+from lsq.report import palette
 
 MIN_FONT_PT = 10.0  # the report's body text is 12 pt (16 px); 80% of it is 9.6 pt
 MAX_WIDTH_IN = 7.2  # the printed text width of A4 with the report's 12 mm margins
@@ -52,7 +53,8 @@ COLOURS: dict[str, str] = {}
 
 
 def colour(condition: str) -> str:
-    """Return the condition's colour (lsq.palette's, or a fixed fallback for a stray name)."""
+    """Return the condition's colour (lsq.report.palette's, or a fixed fallback for a stray
+    name)."""
     if condition not in COLOURS:
         fallback = (palette.SECOND_BASELINE, *palette.OTHERS)
         free = [c for c in fallback if c not in COLOURS.values()]
@@ -688,7 +690,7 @@ def sensitivity_figures(
 def tuning_figure(final: pd.DataFrame, metric: str = "learning_reward") -> plt.Figure:
     """Return every tuning candidate's ``metric`` (mean, 95% CI), one panel per agent.
 
-    Candidates are conditions ``<agent>.<candidate>`` (lsq.tuning); the panels share the
+    Candidates are conditions ``<agent>.<candidate>`` (lsq.run.tuning); the panels share the
     axis, so the agents' best candidates can be compared too.
     """
     data = final[final["metric"] == metric].copy()
@@ -728,7 +730,7 @@ def tuning_figures(
 
 
 def specification_curve(robust: pd.DataFrame, metric: str) -> plt.Figure:
-    """Return the specification curve of one metric (lsq.robustness): every specification's
+    """Return the specification curve of one metric (lsq.analysis.robustness): every specification's
     effect, the LS-Q variant minus the best tuned baseline (mean and 95% CI, paired by
     trial), sorted, with the no-effect line; below, the choices as a dot matrix (one row
     per variant and per domain variant, a dot where the specification makes that choice).
@@ -777,7 +779,7 @@ def specification_curve(robust: pd.DataFrame, metric: str) -> plt.Figure:
 
 def specification_curves(robusts: dict[str, pd.DataFrame], metric: str) -> plt.Figure:
     """Return the specification curves of one metric on several tasks side by side
-    (``robusts``: task -> its robustness rows, lsq.robustness), each panel on its own
+    (``robusts``: task -> its robustness rows, lsq.analysis.robustness), each panel on its own
     scale (the tasks' rewards differ in unit): every specification's effect, the LS-Q
     variant minus the best tuned baseline (mean and 95% CI), sorted.  Black: both sides
     learn (filled: Holm-significant, open: not); grey: the reading does not learn; a
@@ -827,7 +829,7 @@ def specification_curves(robusts: dict[str, pd.DataFrame], metric: str) -> plt.F
 def robustness_figures(
     table: pd.DataFrame, stats: dict[str, pd.DataFrame], outdir: Path, extra: dict
 ) -> None:
-    """Write one specification curve per metric of the robustness rows (lsq.robustness)."""
+    """Write one specification curve per metric of the robustness rows (lsq.analysis.robustness)."""
     robust = stats.get("robustness", pd.DataFrame())
     for metric in robust["metric"].unique() if not robust.empty else ():
         save(specification_curve(robust, metric), outdir, f"specification_curve_{metric}")
@@ -1054,7 +1056,7 @@ def __getattr__(name: str):
         return figure_writers()
     if name == "NEEDS_TRAJECTORIES":
         return needs_trajectories()
-    raise AttributeError(f"module 'lsq.figures' has no attribute {name!r}")
+    raise AttributeError(f"module 'lsq.report.figures' has no attribute {name!r}")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -1070,7 +1072,8 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--outdir", required=True)
     parser.add_argument(
-        "--colours", help="JSON {condition: colour} (lsq.palette; default: by role and order)"
+        "--colours",
+        help="JSON {condition: colour} (lsq.report.palette; default: by role and order)",
     )
     args = parser.parse_args(argv)
     import json

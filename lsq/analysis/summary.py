@@ -1,6 +1,6 @@
 """What the report says first about each claim: its decisive effects and one headline.
 
-A claim's *decisive effects* are the comparisons its judge's rule turns on (lsq.claims):
+A claim's *decisive effects* are the comparisons its judge's rule turns on (lsq.analysis.claims):
 the rows of the claim's experiments' ``tests.csv`` for its target against its baselines,
 on the metrics named in ``DECISIVE`` for its judge.  The headline is one sentence with
 those effects and their 95% CIs, rounded to the precision the CIs support
@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from lsq import claims, precision
+from lsq import precision
+from lsq.analysis import claims
 
 # judge -> the metrics its rule decides on, in the order the headline gives them.
 DECISIVE = {
@@ -203,7 +204,7 @@ GAIN = "gain_over_random"
 
 
 def _gate(claim: dict, verdict: claims.Verdict) -> ClaimSummary | None:
-    """A claim the target cannot win because it does not learn (lsq.claims' gate): its
+    """A claim the target cannot win because it does not learn (lsq.analysis.claims' gate): its
     decisive effect is the target's gain over the random level, which is not above zero."""
     if not verdict.verdict.startswith("not testable"):
         return None
@@ -301,12 +302,12 @@ def rule_gist(rule: str) -> str:
     decides = next((s for s in sentences[1:] if s.lower().startswith("replicates:")), None)
     gist = [first] + ([decides] if decides and decides != first else sentences[1:2])
     gate = next((s for s in sentences if s.startswith("Gate:")), None)
-    if gate:  # lsq.claims' gate decides before the rule does
+    if gate:  # lsq.analysis.claims' gate decides before the rule does
         gist.append(gate)
     return " ".join(s[0].upper() + s[1:] for s in gist)
 
 
-# The causes of a robustness study's counts (lsq.robustness.claim_counts), as the lines
+# The causes of a robustness study's counts (lsq.analysis.robustness.claim_counts), as the lines
 # name them after holds: (key, phrase, shown at 0: the fails are named even when none).
 CAUSES = (
     ("fails", "fails in {}", True),
@@ -330,7 +331,7 @@ def causes_text(counts: dict) -> str:
 def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
     """Return "holds in k of n specifications, fails in m, ..." when the verdict carries the
     robustness study's counts (``verdict.robustness``: a mapping with ``holds``,
-    ``specifications`` and the causes of lsq.robustness.claim_counts, or a sentence),
+    ``specifications`` and the causes of lsq.analysis.robustness.claim_counts, or a sentence),
     else "" (``short``: for the summary table, "k/n hold, m fail" of the specifications, the
     fails left out at 0).  Negative controls (no tuned baseline learns) are named apart:
     they are not among the n."""
@@ -372,7 +373,7 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
 
 def fragile_text(task: str, robust: dict | str | None) -> str:
     """Return "on <task> the verdict flips with the reading: it holds with ..., fails with
-    ..." when some readings hold and others fail there (lsq.robustness.flips), else ""."""
+    ..." when some readings hold and others fail there (lsq.analysis.robustness.flips), else ""."""
     if not isinstance(robust, dict) or not robust.get("flips"):
         return ""
     flips = robust["flips"]
@@ -410,7 +411,7 @@ def family_robustness(members: list[tuple[str, dict | str | None]], *, short: bo
 
 
 def family_tally(verdicts: list[str], *, short: bool = False) -> str:
-    """Return the line of a claim family (the same claim on several tasks, lsq.claims
+    """Return the line of a claim family (the same claim on several tasks, lsq.analysis.claims
     .families): "holds on k of n tasks, partly on p, fails on f" from its verdicts, one per
     task.  A task whose target does not learn (the gate's 'not testable') is not counted
     as failing: the count is then over the learnable tasks, and the line says how many

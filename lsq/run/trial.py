@@ -1,6 +1,6 @@
 """The Hydra app that simulates one chunk of trials of one condition.
 
-    python -m lsq.trial task=bandit agent=ls task.probs=[0.6,0.4] trials.count=100 \
+    python -m lsq.run.trial task=bandit agent=ls task.probs=[0.6,0.4] trials.count=100 \
         output=results/trials/demo.parquet
 
 It writes one tidy table (Parquet) and, beside it, the resolved config (same name,
@@ -19,11 +19,11 @@ import hydra
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from lsq import config as lsq_config
 from lsq import io, registry, seeding
+from lsq.run import config as lsq_config
 from lsq.validation import ConfigError
 
-log = logging.getLogger("lsq.trial")
+log = logging.getLogger("lsq.run.trial")
 
 
 def simulators() -> dict[str, str]:
@@ -44,7 +44,7 @@ def __getattr__(name: str):
         return simulators()
     if name == "THREADED":
         return threaded()
-    raise AttributeError(f"module 'lsq.trial' has no attribute {name!r}")
+    raise AttributeError(f"module 'lsq.run.trial' has no attribute {name!r}")
 
 
 LABELS = ("experiment", "problem", "condition")

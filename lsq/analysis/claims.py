@@ -40,7 +40,7 @@ class Evidence:
     arms: dict[str, int] = field(default_factory=dict)  # problem -> number of arms (bandits)
     # per-trial summaries (trials.csv): claim 4's gain from tuning reads them
     trials: pd.DataFrame = field(default_factory=pd.DataFrame)
-    # a robustness experiment's specifications (robustness.csv, lsq.robustness)
+    # a robustness experiment's specifications (robustness.csv, lsq.analysis.robustness)
     robustness: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
@@ -54,8 +54,8 @@ class Verdict:
     details: pd.DataFrame = field(default_factory=pd.DataFrame)
     # Each condition's gain over the random-action level, where the judge is gated on it.
     learning: str = ""
-    # How robust the verdict is (lsq.summary.robustness_text): a mapping with holds,
-    # specifications, fails (and the other causes of lsq.robustness.claim_counts, rule,
+    # How robust the verdict is (lsq.analysis.summary.robustness_text): a mapping with holds,
+    # specifications, fails (and the other causes of lsq.analysis.robustness.claim_counts, rule,
     # table), or a sentence; None: no line.
     robustness: dict | str | None = None
 
@@ -214,7 +214,7 @@ def _describe(row: pd.Series) -> str:
 def levelling(final: pd.DataFrame, conditions: list[str] | None = None) -> str:
     """Return a sentence on whether each condition's learning curve had levelled off.
 
-    Read from the ``late_slope`` summary (lsq.stats): the mean per-trial slope of the
+    Read from the ``late_slope`` summary (lsq.analysis.stats): the mean per-trial slope of the
     reward over the last quarter of episodes, with its 95% CI. Empty if it is missing.
     """
     rows = final[final["metric"] == "late_slope"].dropna(subset=["mean", "ci_low", "ci_high"])
@@ -280,7 +280,7 @@ def learns_faster(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
     return Verdict(verdict, summary, _rule(learns_faster), pd.DataFrame([auc, final, first]))
 
 
-# The two measures of being stuck (lsq.stats summaries), and how the verdicts name them.
+# The two measures of being stuck (lsq.analysis.stats summaries), and how the verdicts name them.
 STAGNANT_MEASURES = {
     "stagnant_fraction": "during learning",
     "greedy_stagnant": "under the greedy policy at the end",
@@ -354,8 +354,7 @@ def avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict
         summary += (
             f" But {target} ends worse than "
             + "; and than ".join(
-                f"{other} (" + "; ".join(_describe(r) for r in rows) + ")"
-                for other, rows in worse
+                f"{other} (" + "; ".join(_describe(r) for r in rows) + ")" for other, rows in worse
             )
             + ": avoiding loops by doing worse is not what the paper claims, so the claim "
             "does not replicate."
@@ -368,7 +367,7 @@ def avoids_stagnant_loops(claim: dict, evidence: dict[str, Evidence]) -> Verdict
 
 # Where the target ends worse than a baseline, claim 3 does not replicate (its end gate):
 # the final reward, and the end of learning as the specification curve reads it
-# (lsq.robustness.END_METRICS: the sustained giant swing, or a goal's success rate).
+# (lsq.analysis.robustness.END_METRICS: the sustained giant swing, or a goal's success rate).
 ENDS_WORSE_MEASURES = ("final_reward", "giant_swing_at_end", "success_at_end")
 
 
@@ -380,7 +379,7 @@ def _ends_worse(tests: pd.DataFrame, target: str, baseline: str) -> list[pd.Seri
 
 
 # Shown beside claim 3's verdict: a policy can avoid loops without swinging well.
-# The sustained giant swing (lsq.metrics' giant_swing flag; lsq.stats): beside the
+# The sustained giant swing (lsq.metrics' giant_swing flag; lsq.analysis.stats): beside the
 # rewards of claims 2 and 3, whether anyone learns the behaviour the paper studies.
 GIANT_SWING_SUMMARIES = ("giant_swing_at_end", "first_giant_swing_episode")
 CONTEXT_SUMMARIES = ("greedy_reward", "swinging_at_end", *GIANT_SWING_SUMMARIES)
@@ -419,7 +418,7 @@ def relative_range(means: pd.Series, random_level: float) -> float:
 
 def random_level(final: pd.DataFrame, condition: str) -> float:
     """Return a condition's random-action level over a sweep: the mean over its settings of
-    its ``random_reward`` means (lsq.stats); NaN without them."""
+    its ``random_reward`` means (lsq.analysis.stats); NaN without them."""
     rows = final[(final["metric"] == "random_reward") & (final["condition"] == condition)]
     return float(rows["mean"].mean()) if len(rows) else float("nan")
 
@@ -562,9 +561,9 @@ def needs_no_tuning(claim: dict, evidence: dict[str, Evidence]) -> Verdict:
 def tuning_gains(claim: dict, evidence: dict[str, Evidence]) -> pd.DataFrame:
     """Return each agent's gain from tuning (claim 4's ``tuning_gain``): per pair default
     -> tuned condition of the named experiment, the tuned trials' mean of the metric minus
-    the default's, its 95% bootstrap CI and a rank test (lsq.stats, paired or not as that
+    the default's, its 95% bootstrap CI and a rank test (lsq.analysis.stats, paired or not as that
     experiment's analysis is).  Empty without the key or the per-trial summaries."""
-    from lsq.stats import ANALYSES, compare, difference_ci
+    from lsq.analysis.stats import ANALYSES, compare, difference_ci
 
     spec = claim.get("tuning_gain")
     if not spec or spec.get("experiment") not in evidence:
@@ -615,7 +614,7 @@ def tuning_gain_condition(gains: pd.DataFrame, target: str, baseline: str) -> di
     the 95% bootstrap CI of (target's gain) - (baseline's gain), the four groups resampled
     independently (or the two paired differences, for a paired analysis), lies above zero.
     """
-    from lsq.stats import ALPHA, BOOTSTRAP_SAMPLES, BOOTSTRAP_SEED, resampling_weights
+    from lsq.analysis.stats import ALPHA, BOOTSTRAP_SAMPLES, BOOTSTRAP_SEED, resampling_weights
 
     if gains.empty:
         return None
@@ -682,7 +681,7 @@ GAIN = "gain_over_random"
 
 
 def learning_gains(claim: dict, evidence: dict[str, Evidence]) -> pd.DataFrame:
-    """Return the ``gain_over_random`` rows (lsq.stats: per trial, the mean reward of the
+    """Return the ``gain_over_random`` rows (lsq.analysis.stats: per trial, the mean reward of the
     learning episodes minus that of the same trial's random-action episodes; mean and 95%
     bootstrap CI over trials) of every condition in the claim's experiments."""
     frames = [
@@ -760,7 +759,7 @@ BASELINE_SD = "baseline SD"
 POOLED_SD = "pooled SD"
 GAIN_SD = "SD of the gains"
 NO_SD = "no spread"
-RANDOM_LEVEL = "random level"  # lsq.summary's "other" of a gate row
+RANDOM_LEVEL = "random level"  # lsq.analysis.summary's "other" of a gate row
 
 
 def trial_sd(values: np.ndarray) -> float:
@@ -901,13 +900,13 @@ def robustness(claim: dict, evidence: dict[str, Evidence], verdict: Verdict) -> 
     """Return how robust the claim's verdict is over its specifications (Verdict.robustness).
 
     Claims 2 and 3 (``robustness: <experiment with a robustness block>``): the
-    specifications of lsq.robustness, each deciding the claim by
-    ``lsq.robustness.RULES``; claim 1 (``robustness: <a bandit_grid experiment>``): the
+    specifications of lsq.analysis.robustness, each deciding the claim by
+    ``lsq.analysis.robustness.RULES``; claim 1 (``robustness: <a bandit_grid experiment>``): the
     grid's two-armed problems, holding where the target's final regret is Holm-significantly
     lower than the baseline's and failing where higher; claim 4: no specifications of its
     own (it is a statement about the spread over settings), said in a sentence.
     """
-    from lsq import robustness as study
+    from lsq.analysis import robustness as study
 
     if verdict.verdict == NOT_RUN:
         return None

@@ -1,6 +1,6 @@
 """How many paired trials a robustness experiment needs: the power of its rank test.
 
-A specification of a robustness experiment (lsq.robustness) is decided by a two-sided
+A specification of a robustness experiment (lsq.analysis.robustness) is decided by a two-sided
 Wilcoxon signed-rank test of its paired per-trial differences, Holm-corrected over the
 ``tests`` readings compared on the same domain variant and metric.  Holm's smallest
 threshold is ``alpha / tests`` and every later one is larger, so the power of a test at
@@ -12,7 +12,7 @@ taken as normal) by simulation, with the test's exact null distribution (the one
 :func:`trials_needed` the smallest number of trials that reaches a target power.
 docs/design.md ("Robustness of the verdicts") gives the sizes this chose.
 
-    python -m lsq.power --effect 0.8 --power 0.8 --tests 9
+    python -m lsq.analysis.power --effect 0.8 --power 0.8 --tests 9
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Merge the chunk tables of one experiment into one table, and collect their configs.
 
-    python -m lsq.tables --output results/tables/bandit.parquet \
+    python -m lsq.run.tables --output results/tables/bandit.parquet \
         --conditions results/tables/bandit.conditions.yaml results/trials/bandit/*/*/*.parquet
 
 The merged table is the tidy results of the experiment (schema: results/README.md).  The
@@ -16,7 +16,7 @@ from pathlib import Path
 import yaml
 
 from lsq import io
-from lsq.trial import config_path
+from lsq.run.trial import config_path
 
 LABELS = ["experiment", "problem", "condition", "trial"]
 
@@ -25,7 +25,7 @@ def resolved_configs(tables: list[str]) -> dict:
     """Return {problem: {condition: {task, agent, seed}}} from the configs beside ``tables``.
 
     A config file holds one YAML document per problem its chunk simulated (one, or a
-    batch's several: ``lsq.batch``).
+    batch's several: ``lsq.run.batch``).
     """
     out: dict = {}
     for table in tables:

@@ -1,6 +1,6 @@
 """Statistics of one experiment's results table: curves, final values and tests.
 
-    python -m lsq.stats --analysis bandit --target ls --outdir results/stats/bandit \
+    python -m lsq.analysis.stats --analysis bandit --target ls --outdir results/stats/bandit \
         results/tables/bandit.parquet
 
 Writes three tidy CSV files (schema: results/README.md):
@@ -136,7 +136,7 @@ def random_mean(column: str) -> Callable[[pd.DataFrame], pd.Series]:
 
 def gain_over_random(column: str) -> Callable[[pd.DataFrame], pd.Series]:
     """Return a summary: per trial, the learning episodes' mean of ``column`` minus the same
-    trial's random-action episodes' (lsq.claims: whether the target learns at all)."""
+    trial's random-action episodes' (lsq.analysis.claims: whether the target learns at all)."""
     learning, random_level = learning_mean(column), random_mean(column)
 
     def compute(rows: pd.DataFrame) -> pd.Series:
@@ -265,7 +265,7 @@ def summaries_named(names: tuple[str, ...]) -> tuple[Summary, ...]:
     """Return the summaries ``names`` of ``SUMMARIES``, in order."""
     unknown = [name for name in names if name not in SUMMARIES]
     if unknown:
-        raise ValueError(f"summaries {unknown} are not among lsq.stats.SUMMARIES")
+        raise ValueError(f"summaries {unknown} are not among lsq.analysis.stats.SUMMARIES")
     return tuple(SUMMARIES[name] for name in names)
 
 
@@ -307,7 +307,7 @@ def check_analysis(name, where: str) -> None:
 def __getattr__(name: str):
     if name == "ANALYSES":
         return analyses()
-    raise AttributeError(f"module 'lsq.stats' has no attribute {name!r}")
+    raise AttributeError(f"module 'lsq.analysis.stats' has no attribute {name!r}")
 
 
 @functools.lru_cache(maxsize=8)
@@ -591,7 +591,7 @@ def analyse(
     table: pd.DataFrame, analysis_name: str, target: str | list[str]
 ) -> dict[str, pd.DataFrame]:
     """Return the curves, finals and tests tables of one experiment."""
-    check_analysis(analysis_name, "lsq.stats")
+    check_analysis(analysis_name, "lsq.analysis.stats")
     analysis = analyses()[analysis_name]
     required = {"problem", "condition", "trial", analysis.time, *analysis.curves}
     missing = required - set(table.columns)

@@ -1,10 +1,10 @@
 """Simulate one chunk of trials of several (problem, condition) pairs, in one process.
 
-    python -m lsq.batch --output results/trials/bandit_grid/batch-000/ls/chunk-000.parquet \
+    python -m lsq.run.batch --output results/trials/bandit_grid/batch-000/ls/chunk-000.parquet \
         --problem '["task=bandit", "task.probs=[0.15,0.05]", "agent=ls", ...]' \
         --problem '["task=bandit", "task.probs=[0.25,0.05]", "agent=ls", ...]'
 
-Each ``--problem`` is a JSON list of the Hydra overrides that ``python -m lsq.trial``
+Each ``--problem`` is a JSON list of the Hydra overrides that ``python -m lsq.run.trial``
 would take for that problem alone.  A job per problem costs about a second of start-up
 (Python, NumPy, pandas, Hydra) whatever its size; an experiment whose problems are small
 (the bandit grid: 45 problems of a few seconds each) sets ``batch`` in config.yaml and
@@ -13,7 +13,7 @@ simulation.  A tuning experiment with ``tuning.stack`` runs each group's candida
 problem, several conditions) the same way, and so does a scale's ``stack`` with an
 experiment's conditions: a lockstep engine steps together the conditions of one task
 config, whatever their agents (``lsq.td.learn.run_chunks``), sharing its per-step overhead.
-The table holds every pair's rows, each exactly as ``lsq.trial`` would compute it alone;
+The table holds every pair's rows, each exactly as ``lsq.run.trial`` would compute it alone;
 beside it, the resolved config of each pair, one YAML document each.
 Both files are written atomically; a failure writes neither.
 """
@@ -30,12 +30,12 @@ import pandas as pd
 import yaml
 from omegaconf import OmegaConf
 
-from lsq import config as lsq_config
 from lsq import io
-from lsq.trial import config_path, describe, exit_code, run_many
+from lsq.run import config as lsq_config
+from lsq.run.trial import config_path, describe, exit_code, run_many
 from lsq.validation import ConfigError
 
-log = logging.getLogger("lsq.batch")
+log = logging.getLogger("lsq.run.batch")
 
 
 def parse_problem(text: str) -> list[str]:

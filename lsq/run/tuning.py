@@ -4,14 +4,14 @@ declared in config.yaml before anything runs.
 A tuning experiment (``tuning:`` in config.yaml) gives every group (an agent) the same
 number of candidate configurations; each candidate is a condition ``<group>.<candidate>``
 run on the experiment's own seed, which no evaluation experiment shares (checked by
-:class:`lsq.plan.Plan`).  The rule, ``tuning.select.metric``, names one per-trial summary
-of the experiment's analysis (``lsq.stats``); the selected candidate of a group is the one
+:class:`lsq.run.plan.Plan`).  The rule, ``tuning.select.metric``, names one per-trial summary
+of the experiment's analysis (``lsq.analysis.stats``); the selected candidate of a group is the one
 with the best mean of that summary over its tuning trials (all problems pooled), higher or
 lower as the summary says (``Summary.lower_is_better``); a tie goes to the candidate listed
 first in config.yaml.  Conditions of other experiments written ``{tuned: <experiment>,
 group: <group>}`` then run the selected candidate's overrides.
 
-    python -m lsq.tuning --trials results/stats/swing_tuning/trials.csv \
+    python -m lsq.run.tuning --trials results/stats/swing_tuning/trials.csv \
         --spec '{"analysis": "swing", "metric": "learning_reward", "groups": {...}}' \
         --output results/tuning/swing_tuning.yaml
 """
@@ -28,7 +28,7 @@ import pandas as pd
 import yaml
 
 from lsq import io
-from lsq.stats import analyses, bootstrap_mean_ci
+from lsq.analysis.stats import analyses, bootstrap_mean_ci
 
 
 def lower_is_better(analysis: str, metric: str) -> bool:
@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> None:
         lower = lower_is_better(spec["analysis"], spec["metric"])
         groups = select(pd.read_csv(args.trials), spec["groups"], spec["metric"], lower)
     except (KeyError, ValueError) as error:
-        print(f"lsq.tuning: {error}", file=sys.stderr)
+        print(f"lsq.run.tuning: {error}", file=sys.stderr)
         sys.exit(2)
     document = {
         "experiment": spec["experiment"],
