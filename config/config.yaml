@@ -660,8 +660,9 @@ experiments:
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100], stack: true}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=10], stack: true}
-      # 20 trials x 100 episodes, stacked: one job (docs/gymnasium.md gives its cost)
-      paper: {trials: 20, chunk: 20, trial: [task.episodes=100], stack: true}
+      # not at paper scale: a worked example runs there only if the budget allows it, and
+      # the paper scale is over its budget (docs/performance.md); quick scale shows it
+      paper: null
 
 # The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.  A claim with

@@ -143,6 +143,26 @@ def test_shipped_config_is_valid(config, schema, tmp_path):
         assert Plan(config, scale, cache=cache).chunks
 
 
+def test_an_experiment_with_a_null_size_does_not_run_at_that_scale(config, schema):
+    """A worked example the paper scale leaves out: ``scales.paper: null``."""
+    config = copy.deepcopy(config)
+    config["experiments"]["gym_cartpole"]["scales"]["paper"] = None
+    jsonschema.validate(config, schema)
+    paper = Plan(config, "paper", validate=False)
+    assert "gym_cartpole" not in paper.experiments and paper.not_run == ["gym_cartpole"]
+    assert not [c for c in paper.chunks if c.experiment == "gym_cartpole"]
+    assert "gym_cartpole" in Plan(config, "quick", validate=False).experiments
+    # a claim that reads it is refused at that scale, naming both
+    claim = next(iter(config["claims"]))
+    config["claims"][claim]["experiments"].append("gym_cartpole")
+    with pytest.raises(ConfigError, match=rf"claim '{claim}' reads \['gym_cartpole'\].*paper"):
+        Plan(config, "paper", validate=False)
+    # a size that is neither null nor a size is still refused by the schema
+    config["experiments"]["gym_cartpole"]["scales"]["paper"] = 20
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(config, schema)
+
+
 def test_recorded_configs_are_valid(schema, tmp_path):
     """The configs docs/data records for a study (copied over config.yaml to rerun it)
     stay runnable: the schema and the plan accept them (a renamed judge would not)."""

@@ -461,13 +461,50 @@ class Plan:
         self.scale = scale or config.get("scale", "paper")
         if self.scale not in SCALES:
             raise ConfigError(f"scale={self.scale!r} is not one of {list(SCALES)}")
+        # an experiment whose size at this scale is null does not run at it (a worked
+        # example the paper scale's budget leaves out)
+        self.not_run = sorted(
+            name
+            for name, spec in config["experiments"].items()
+            if self.scale in spec.get("scales", {}) and spec["scales"][self.scale] is None
+        )
         self.experiments = {
-            name: Experiment(name, spec, self.scale) for name, spec in config["experiments"].items()
+            name: Experiment(name, spec, self.scale)
+            for name, spec in config["experiments"].items()
+            if name not in self.not_run
         }
+        self.check_not_run()
         self.check_claims()
         self.check_tuning()
         if validate:
             self.validate(cache)
+
+    def check_not_run(self) -> None:
+        """Raise ConfigError if a claim or a tuned condition reads an experiment that does
+        not run at this scale (its size here is null)."""
+        if not self.not_run:
+            return
+
+        def named(value) -> set[str]:
+            if isinstance(value, dict):
+                return set().union(*(named(v) for v in value.values()))
+            if isinstance(value, list):
+                return set().union(*(named(v) for v in value))
+            return {value} & set(self.not_run) if isinstance(value, str) else set()
+
+        readers = [
+            (f"claim {name!r}", named(claim))
+            for name, claim in (self.config.get("claims") or {}).items()
+        ] + [
+            (f"experiment {e.name!r}", {t for t, _ in e.tuned.values()} & set(self.not_run))
+            for e in self.experiments.values()
+        ]
+        for where, read in readers:
+            if read:
+                raise ConfigError(
+                    f"{where} reads {sorted(read)}, which do not run at scale "
+                    f"{self.scale!r} (experiments.<name>.scales.{self.scale} is null)"
+                )
 
     def check_tuning(self) -> None:
         """Raise ConfigError if a tuned condition names no tuning experiment or group, or if

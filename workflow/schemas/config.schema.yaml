@@ -59,6 +59,11 @@ $defs:
         description: >-
           run each group's candidates in one job (directory stack-NNN): the engine steps
           those that differ only in numbers together (lsq.td.learn.run_chunks)
+  scale_size:
+    description: >-
+      the experiment's size at this scale, or null: it does not run at this scale (no
+      claim or tuned condition may read it there)
+    anyOf: [{$ref: "#/$defs/size"}, {type: "null"}]
   size:
     type: object
     required: [trials]
@@ -159,9 +164,9 @@ properties:
           required: [smoke, quick, paper]
           additionalProperties: false
           properties:
-            smoke: {$ref: "#/$defs/size"}
-            quick: {$ref: "#/$defs/size"}
-            paper: {$ref: "#/$defs/size"}
+            smoke: {$ref: "#/$defs/scale_size"}
+            quick: {$ref: "#/$defs/scale_size"}
+            paper: {$ref: "#/$defs/scale_size"}
   claims:
     type: object
     additionalProperties:
