@@ -9,14 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from lsq.protocol import EpisodeProtocol
-from lsq.validation import (
-    check_actions,
-    check_choice,
-    check_episode_protocol,
-    check_loop_detector,
-    check_range,
-)
+from lsq.protocol import HeldGoalProtocol
+from lsq.validation import check_actions, check_choice, check_range
 
 # dm_control.suite.acrobot's tasks: swingup (dense tolerance of the tip to the target),
 # swingup_sparse (1 inside the target, 0 outside).
@@ -29,7 +23,20 @@ SUITE_CONTROL_TIMESTEP = 0.01
 
 
 @dataclass
-class AcrobotTaskConfig(EpisodeProtocol):
+class AcrobotTaskConfig(
+    HeldGoalProtocol,
+    # Success: the tip inside the suite's target sphere for this long without a break (s):
+    # 3 control steps, not one grazing sample; the pumping controller's passes through the
+    # top from hanging last 4 steps, and nothing here balances (docs/acrobot.md).
+    success_time=0.03,
+    # The stagnant-loop detector (lsq.metrics): its window and longest period, in
+    # control steps (6 s and 3 s: the acrobot swings with a period of about 2-3 s).
+    loop_window=600,
+    loop_max_period=300,
+    # Protocol (lsq.protocol, as the giant swing's): control steps per episode (the
+    # suite's 10 s); episodes, random episodes and greedy evaluations by default.
+    episode_steps=1000,
+):
     """Suite task, discrete torques, discretisation, protocol and success of the acrobot."""
 
     name: str = "acrobot"
@@ -43,20 +50,6 @@ class AcrobotTaskConfig(EpisodeProtocol):
     velocity_sign: bool = True
     # Start of every episode: hanging still, or the suite's uniform random angles.
     initial_state: str = "hanging"
-    # Success: the tip inside the suite's target sphere for this long without a break (s):
-    # 3 control steps, not one grazing sample; the pumping controller's passes through the
-    # top from hanging last 4 steps, and nothing here balances (docs/acrobot.md).
-    success_time: float = 0.03
-    # The stagnant-loop detector (lsq.metrics): its window and longest period, in
-    # control steps (6 s and 3 s: the acrobot swings with a period of about 2-3 s).
-    loop_window: int = 600
-    loop_max_period: int = 300
-    # Protocol: control steps per episode, episodes per trial, leading random episodes,
-    # greedy evaluation episodes (as the giant swing's, lsq.td.learn).
-    episode_steps: int = 1000
-    episodes: int = 100
-    random_episodes: int = 1
-    greedy_evaluations: int = 0
 
     def __post_init__(self) -> None:
         check_choice("task.suite_task", self.suite_task, SUITE_TASKS)
@@ -64,19 +57,12 @@ class AcrobotTaskConfig(EpisodeProtocol):
         check_range("task.shoulder_bins", self.shoulder_bins, 2, 360)
         check_range("task.elbow_bins", self.elbow_bins, 2, 360)
         check_choice("task.initial_state", self.initial_state, INITIAL_STATES)
-        check_range("task.success_time", self.success_time, 0.0, 1000.0, low_open=True)
-        check_loop_detector(self)
-        check_episode_protocol(self)
+        super().__post_init__()  # success_time, the loop detector, the protocol
 
     @property
     def control_period(self) -> float:
         """Return the control step (s): the suite's, one physics step."""
         return SUITE_CONTROL_TIMESTEP
-
-    @property
-    def success_steps(self) -> int:
-        """Return ``success_time`` in control steps (at least one)."""
-        return max(1, round(self.success_time / self.control_period))
 
 
 SCHEMAS = {"task": {"acrobot": AcrobotTaskConfig}}

@@ -10,13 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from lsq.protocol import EpisodeProtocol
-from lsq.validation import (
-    check_actions,
-    check_episode_protocol,
-    check_loop_detector,
-    check_range,
-)
+from lsq.protocol import LoopDetectorProtocol
+from lsq.validation import check_actions, check_range
 
 # gymnasium's AcrobotEnv.dt: one control step is one RK4 step over [0, dt].
 CONTROL_PERIOD = 0.2
@@ -26,7 +21,18 @@ MAX_BINS = 360  # per state variable (a bound on the table, not a physical one)
 
 
 @dataclass
-class AcrobotV1TaskConfig(EpisodeProtocol):
+class AcrobotV1TaskConfig(
+    LoopDetectorProtocol,
+    # The stagnant-loop detector (lsq.metrics), in control steps of 0.2 s: a 20-s
+    # window and periods up to 10 s (the hanging acrobot's normal modes take 3.3 s and
+    # 2.2 s, 17 and 11 steps; pumped swings near the top are slower, docs/acrobot_v1.md).
+    loop_window=100,
+    loop_max_period=50,
+    # Protocol (lsq.protocol): the step limit of an episode (gymnasium's TimeLimit; an
+    # episode also ends at the goal); episodes, random episodes and greedy evaluations by
+    # default.
+    episode_steps=GYMNASIUM_EPISODE_STEPS,
+):
     """Torques, discretisation, protocol and loop detector of gymnasium's Acrobot-v1."""
 
     name: str = "acrobot_v1"
@@ -39,24 +45,12 @@ class AcrobotV1TaskConfig(EpisodeProtocol):
     theta2_bins: int = 6
     dtheta1_bins: int = 6
     dtheta2_bins: int = 6
-    # The stagnant-loop detector (lsq.metrics), in control steps of 0.2 s: a 20-s
-    # window and periods up to 10 s (the hanging acrobot's normal modes take 3.3 s and
-    # 2.2 s, 17 and 11 steps; pumped swings near the top are slower, docs/acrobot_v1.md).
-    loop_window: int = 100
-    loop_max_period: int = 50
-    # Protocol: the step limit of an episode (gymnasium's TimeLimit; an episode also ends
-    # at the goal), episodes per trial, leading random episodes, greedy evaluations.
-    episode_steps: int = GYMNASIUM_EPISODE_STEPS
-    episodes: int = 100
-    random_episodes: int = 1
-    greedy_evaluations: int = 0
 
     def __post_init__(self) -> None:
         check_actions("task.torques", self.torques, "elbow torque")
         for key in ("theta1_bins", "theta2_bins", "dtheta1_bins", "dtheta2_bins"):
             check_range(f"task.{key}", getattr(self, key), 2, MAX_BINS)
-        check_loop_detector(self)
-        check_episode_protocol(self)
+        super().__post_init__()  # the loop detector, the protocol
 
     @property
     def control_period(self) -> float:

@@ -11,14 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from lsq.protocol import EpisodeProtocol
-from lsq.validation import (
-    check_actions,
-    check_choice,
-    check_episode_protocol,
-    check_loop_detector,
-    check_range,
-)
+from lsq.protocol import HeldGoalProtocol
+from lsq.validation import check_actions, check_choice, check_range
 
 # The slide motor's ctrlrange in cartpole.xml (gear 10: a control of 1 is a 10-N force).
 CTRL_RANGE = (-1.0, 1.0)
@@ -34,7 +28,20 @@ INITIAL_STATES = ("suite", "hanging")
 
 
 @dataclass
-class CartpoleTaskConfig(EpisodeProtocol):
+class CartpoleTaskConfig(
+    HeldGoalProtocol,
+    # Success: inside the suite's sparse swing-up goal (|x| <= 0.25 m, cos >= 0.995) for this
+    # long without a break (s): one control step, i.e. entering the goal, which a pole
+    # swinging through the top passes in a few steps (docs/cartpole.md).
+    success_time=0.01,
+    # The stagnant-loop detector (lsq.metrics): its window and longest period, in
+    # control steps (6 s and 3 s: the hanging pole's period is about 1.6 s).
+    loop_window=600,
+    loop_max_period=300,
+    # Protocol (lsq.protocol, as the giant swing's): control steps per episode (the
+    # suite's 10 s); episodes, random episodes and greedy evaluations by default.
+    episode_steps=1000,
+):
     """Discrete forces, discretisation, start, protocol and success of the cartpole."""
 
     name: str = "cartpole"
@@ -49,39 +56,18 @@ class CartpoleTaskConfig(EpisodeProtocol):
     # Start of every learning episode: the suite's swing-up start (N(0, 0.01^2) cart and
     # pole offsets from hanging, centred, and velocities), or its mean (hanging still).
     initial_state: str = "suite"
-    # Success: inside the suite's sparse swing-up goal (|x| <= 0.25 m, cos >= 0.995) for this
-    # long without a break (s): one control step, i.e. entering the goal, which a pole
-    # swinging through the top passes in a few steps (docs/cartpole.md).
-    success_time: float = 0.01
-    # The stagnant-loop detector (lsq.metrics): its window and longest period, in
-    # control steps (6 s and 3 s: the hanging pole's period is about 1.6 s).
-    loop_window: int = 600
-    loop_max_period: int = 300
-    # Protocol: control steps per episode (the suite's 10 s), episodes per trial, leading
-    # random episodes, greedy evaluation episodes (as the giant swing's, lsq.td.learn).
-    episode_steps: int = 1000
-    episodes: int = 100
-    random_episodes: int = 1
-    greedy_evaluations: int = 0
 
     def __post_init__(self) -> None:
         check_actions("task.forces", self.forces, "slide-motor control", *CTRL_RANGE)
         check_range("task.angle_bins", self.angle_bins, 2, 360)
         check_range("task.position_bins", self.position_bins, 2, 360)
         check_choice("task.initial_state", self.initial_state, INITIAL_STATES)
-        check_range("task.success_time", self.success_time, 0.0, 1000.0, low_open=True)
-        check_loop_detector(self)
-        check_episode_protocol(self)
+        super().__post_init__()  # success_time, the loop detector, the protocol
 
     @property
     def control_period(self) -> float:
         """Return the control step (s): the suite's, one physics step."""
         return SUITE_CONTROL_TIMESTEP
-
-    @property
-    def success_steps(self) -> int:
-        """Return ``success_time`` in control steps (at least one)."""
-        return max(1, round(self.success_time / self.control_period))
 
 
 SCHEMAS = {"task": {"cartpole": CartpoleTaskConfig}}

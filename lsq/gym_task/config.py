@@ -19,14 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from lsq.protocol import EpisodeProtocol
-from lsq.validation import (
-    ConfigError,
-    check_choice,
-    check_episode_protocol,
-    check_loop_detector,
-    check_range,
-)
+from lsq.protocol import LoopDetectorProtocol
+from lsq.validation import ConfigError, check_choice, check_range
 
 MAX_BINS = 360  # per observation variable (a bound on the table, not a physical one)
 MAX_STATES = 10_000_000  # the table's rows (Q is [trials, states, actions] in memory)
@@ -52,7 +46,14 @@ class ObservationVariable:
 
 
 @dataclass
-class GymTaskConfig(EpisodeProtocol):
+class GymTaskConfig(
+    LoopDetectorProtocol,
+    # The stagnant-loop detector (lsq.metrics): its window and longest period, in steps.
+    loop_window=100,
+    loop_max_period=50,
+    # The step limit (None: the environment's max_episode_steps, its TimeLimit).
+    episode_steps=None,
+):
     """A registered gymnasium environment, its declared actions, state, rewards, success."""
 
     name: str = "gymnasium"
@@ -77,13 +78,6 @@ class GymTaskConfig(EpisodeProtocol):
     # The seed of the greedy evaluations' reset (every evaluation from the same start).
     evaluation_seed: int = 0
     vectorization: str = "auto"
-    loop_window: int = 100
-    loop_max_period: int = 50
-    # The step limit (None: the environment's max_episode_steps, its TimeLimit).
-    episode_steps: int | None = None
-    episodes: int = 100
-    random_episodes: int = 1
-    greedy_evaluations: int = 0
 
     def __post_init__(self) -> None:
         spaces = environment_spaces(self.id)
@@ -106,8 +100,7 @@ class GymTaskConfig(EpisodeProtocol):
             self.episode_steps = limit
         elif limit is not None:
             check_range("task.episode_steps", self.episode_steps, 1, limit)
-        check_loop_detector(self)
-        check_episode_protocol(self)
+        super().__post_init__()  # the loop detector, the protocol
 
     @property
     def control_period(self) -> float:

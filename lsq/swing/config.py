@@ -10,12 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from lsq.protocol import EpisodeProtocol
-from lsq.validation import (
-    ConfigError,
-    check_choice,
-    check_episode_protocol,
-    check_range,
-)
+from lsq.validation import ConfigError, check_choice, check_range
 
 REWARDS = ("height", "rotation")
 STATE_ANGLES = ("hands", "toe")
@@ -24,7 +19,12 @@ MAX_TIMESTEP = 0.05  # s: the largest physics step of the timestep studies (docs
 
 
 @dataclass
-class GiantSwingTaskConfig(EpisodeProtocol):
+class GiantSwingTaskConfig(
+    EpisodeProtocol,
+    # Protocol (lsq.protocol): control steps per episode; episodes, leading random
+    # episodes and greedy evaluation episodes by default.
+    episode_steps=1000,
+):
     """Model, servo, action, reward, discretisation and protocol of the giant-swing task."""
 
     name: str = "giant_swing"
@@ -73,13 +73,6 @@ class GiantSwingTaskConfig(EpisodeProtocol):
     bar_speed_edges: list[float] = field(default_factory=list)
     # The posture is left out by default (third pass of the search: 9 x fewer states).
     include_posture: bool = False
-    # Protocol: control steps per episode, episodes per trial, leading random episodes.
-    episode_steps: int = 1000
-    episodes: int = 100
-    random_episodes: int = 1
-    # Greedy evaluation episodes (the agent's policy with its exploration off and learning
-    # frozen, lsq.td.learn), evenly spaced, the last after the last episode; 0: none.
-    greedy_evaluations: int = 0
 
     def __post_init__(self) -> None:
         for key in ("arm_length", "torso_length", "leg_length"):
@@ -113,7 +106,7 @@ class GiantSwingTaskConfig(EpisodeProtocol):
             check_range("task.bar_speed_edges", value, 0.0, 1000.0, low_open=True)
         if any(b <= a for a, b in zip(edges, edges[1:], strict=False)):
             raise ConfigError(f"task.bar_speed_edges={edges!r} must be strictly increasing")
-        check_episode_protocol(self)
+        super().__post_init__()  # the protocol
 
     @property
     def substeps(self) -> int:
