@@ -9,8 +9,10 @@ The layers (``LAYERS``, lowest first): a module may import its own layer and the
 below it, never one above; in a layer of peers (the domains; the learners) one package
 does not import another.
 
-- low level: the lockstep engine, seeding, validation, the episode protocol, the LS model,
-  the episode metrics (``lsq.metrics``) and the small helpers that import nothing of lsq;
+- low level: the lockstep engine, seeding, validation, the episode protocol (and its
+  config fields), the LS model, the episode metrics (``lsq.metrics``), what the domains'
+  discretisers and engine adapters share (``lsq.tabular``) and the small helpers that
+  import nothing of lsq;
 - domains: ``lsq.swing``, ``lsq.acrobot`` and every package of ``lsq.engine.DOMAINS``
   (and ``LATER_DOMAINS``, being added): model, task, discretiser, engine adapter,
   metrics, reference controller;
@@ -54,6 +56,7 @@ LAYERS = (
             "lsq.precision",
             "lsq.palette",
             "lsq.registry",
+            "lsq.tabular",
         ),
     ),  # fmt: skip
     (

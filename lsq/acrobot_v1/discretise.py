@@ -19,6 +19,7 @@ import numpy as np
 
 from lsq.acrobot_v1.config import AcrobotV1TaskConfig
 from lsq.acrobot_v1.dynamics import MAX_VEL_1, MAX_VEL_2
+from lsq.tabular import UniformGrid, grid_size
 
 # (low, high) of theta1, theta2, dtheta1, dtheta2.
 RANGES = ((-np.pi, np.pi), (-np.pi, np.pi), (-MAX_VEL_1, MAX_VEL_1), (-MAX_VEL_2, MAX_VEL_2))
@@ -31,7 +32,7 @@ def bins(cfg: AcrobotV1TaskConfig) -> tuple[int, int, int, int]:
 
 def n_states(cfg: AcrobotV1TaskConfig) -> int:
     """Return the number of discrete states."""
-    return int(np.prod(bins(cfg)))
+    return grid_size(bins(cfg))
 
 
 def n_actions(cfg: AcrobotV1TaskConfig) -> int:
@@ -39,47 +40,12 @@ def n_actions(cfg: AcrobotV1TaskConfig) -> int:
     return len(cfg.torques)
 
 
-class Discretiser:
-    """Maps states [4, n] (rows theta1, theta2, dtheta1, dtheta2) to state indices [n].
-
-    Precomputes each variable's offset, scale, last bin and place value, so one call is
-    a few operations on the [4, n] array.
-    """
+class Discretiser(UniformGrid):
+    """Maps states [4, n] (rows theta1, theta2, dtheta1, dtheta2) to state indices [n]:
+    ``lsq.tabular.UniformGrid`` on ``RANGES`` with the config's bins."""
 
     def __init__(self, cfg: AcrobotV1TaskConfig):
-        counts = np.asarray(bins(cfg), dtype=np.int64)
-        low = np.array([r[0] for r in RANGES])
-        high = np.array([r[1] for r in RANGES])
-        self._columns = (low, counts / (high - low), (counts - 1).astype(float))
-        self._full: dict[int, tuple[np.ndarray, ...]] = {}
-        # place values n_2 n_3 n_4, n_3 n_4, n_4, 1 (float: the dot product of small whole
-        # numbers is exact)
-        self._place = np.append(np.cumprod(counts[::-1])[::-1][1:], 1).astype(float)
-
-    def _constants(self, n: int) -> tuple[np.ndarray, ...]:
-        # low, scale, last bin as [4, n] arrays: same-shape operands are numpy's fast path
-        if n not in self._full:
-            self._full[n] = tuple(np.repeat(c[:, None], n, axis=1) for c in self._columns)
-        return self._full[n]
-
-    def __call__(self, y: np.ndarray, out: np.ndarray | None = None, scratch=None) -> np.ndarray:
-        """Return the state index of each column of ``y`` [4, n] (or of one state [4]),
-        written into ``out`` (int64 [n]) if given; ``scratch`` (float [4, n]) spares an
-        allocation."""
-        y = np.asarray(y, dtype=float)
-        if y.ndim == 1:
-            return self(y[:, None])[0]
-        low, scale, last = self._constants(y.shape[1])
-        index = np.subtract(y, low, out=scratch)
-        np.multiply(index, scale, out=index)
-        np.floor(index, out=index)
-        np.maximum(index, 0.0, out=index)
-        np.minimum(index, last, out=index)
-        state = self._place @ index
-        if out is None:
-            return state.astype(np.int64)
-        np.copyto(out, state, casting="unsafe")
-        return out
+        super().__init__(RANGES, bins(cfg))
 
 
 def discretise(cfg: AcrobotV1TaskConfig, y) -> np.ndarray:

@@ -8,7 +8,7 @@ n - 1 and 0 (which side it leans to).  The cart position x gets ``p`` uniform bi
 rail, the slider's range [-1.8, 1.8] m (``config.SLIDER_RANGE``); the soft end stops let
 the cart press a little past them, into the outer bins.  With ``v`` = 2 velocity classes
 per coordinate (1 for a non-negative rate, 0 for a negative one; 1 class without
-``velocity_sign``)::
+``velocity_sign``), on the uniform grid of ``lsq.tabular``::
 
     state = ((bin_a * p + bin_x) * v + class_cart) * v + class_pole
 """
@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from lsq.cartpole.config import SLIDER_RANGE, CartpoleTaskConfig
+from lsq.tabular import cyclic_bin, grid_size, grid_state, interval_bin
 
 
 def n_actions(cfg: CartpoleTaskConfig) -> int:
@@ -25,35 +26,24 @@ def n_actions(cfg: CartpoleTaskConfig) -> int:
     return len(cfg.forces)
 
 
-def n_velocity_classes(cfg: CartpoleTaskConfig) -> int:
-    """Return 2 when the velocities' signs are part of the state, else 1."""
-    return 2 if cfg.velocity_sign else 1
-
-
 def n_states(cfg: CartpoleTaskConfig) -> int:
     """Return the number of discrete states."""
-    return cfg.angle_bins * cfg.position_bins * n_velocity_classes(cfg) ** 2
+    return grid_size((cfg.angle_bins, cfg.position_bins), 2, cfg.velocity_sign)
 
 
 def hinge_bin(hinge, bins: int) -> np.ndarray:
     """Return the bin in 0 .. bins - 1 of each pole angle from hanging, wrap(q - pi), from
     the suite's hinge angle q: (wrap(q - pi) + pi) is q mod 2 pi."""
-    index = np.floor(np.mod(np.asarray(hinge, dtype=float), 2 * np.pi) * (bins / (2 * np.pi)))
-    return np.minimum(index, bins - 1).astype(np.int64)  # can round up to bins
+    return cyclic_bin(hinge, bins)
 
 
 def position_bin(position, bins: int) -> np.ndarray:
     """Return the bin in 0 .. bins - 1 of each cart position (m), clipped to the rail."""
-    low, high = SLIDER_RANGE
-    index = np.floor((np.asarray(position, dtype=float) - low) * (bins / (high - low)))
-    return np.maximum(np.minimum(index, bins - 1), 0).astype(np.int64)
+    return interval_bin(position, *SLIDER_RANGE, bins)
 
 
 def discretise(cfg: CartpoleTaskConfig, cart, hinge, cart_rate, hinge_rate) -> np.ndarray:
     """Return the state index of each trial from the suite's qpos (x, q) and qvel."""
-    state = hinge_bin(hinge, cfg.angle_bins) * cfg.position_bins
-    state = state + position_bin(cart, cfg.position_bins)
-    if cfg.velocity_sign:
-        state = state * 2 + (np.asarray(cart_rate) >= 0)
-        state = state * 2 + (np.asarray(hinge_rate) >= 0)
-    return state
+    counts = (cfg.angle_bins, cfg.position_bins)
+    bins = (hinge_bin(hinge, counts[0]), position_bin(cart, counts[1]))
+    return grid_state(bins, counts, (cart_rate, hinge_rate), cfg.velocity_sign)

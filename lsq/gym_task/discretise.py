@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from lsq.gym_task.config import GymTaskConfig
+from lsq.tabular import interval_bin
 
 
 def n_states(cfg: GymTaskConfig) -> int:
@@ -50,6 +51,4 @@ def bin_of(variable: dict, x: np.ndarray) -> np.ndarray:
     x = np.asarray(x, dtype=np.float64)
     if "edges" in variable:
         return np.searchsorted(variable["edges"], x, side="right").astype(np.int64)
-    n, low, high = variable["bins"], variable["low"], variable["high"]
-    index = np.floor((x - low) * (n / (high - low)))
-    return np.clip(index, 0, n - 1).astype(np.int64)
+    return interval_bin(x, variable["low"], variable["high"], variable["bins"])

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lsq import tabular
 from lsq.swing.config import GiantSwingTaskConfig
 
 
@@ -29,7 +30,7 @@ def n_actions(cfg: GiantSwingTaskConfig) -> int:
 
 def n_velocity_classes(cfg: GiantSwingTaskConfig) -> int:
     """Return 2 when the velocity's sign is part of the state, else 1."""
-    return 2 if cfg.velocity_sign else 1
+    return tabular.velocity_classes(cfg)
 
 
 def n_speed_classes(cfg: GiantSwingTaskConfig) -> int:
@@ -81,9 +82,7 @@ def toe_angle_rate(qpos: np.ndarray, qvel: np.ndarray, lengths) -> np.ndarray:
 def angle_bin(cfg: GiantSwingTaskConfig, bar_angle) -> np.ndarray:
     """Return the bar-angle bin in 0 .. bar_angle_bins - 1 of each (unwrapped) angle."""
     # The same float operations as Discretiser, so both give the same bin at bin edges.
-    turned = np.mod(np.asarray(bar_angle, dtype=float) + np.pi, 2 * np.pi)
-    bins = np.floor(turned * (cfg.bar_angle_bins / (2 * np.pi)))
-    return np.minimum(bins, cfg.bar_angle_bins - 1).astype(np.int64)  # can round up to n
+    return tabular.angle_bin(bar_angle, cfg.bar_angle_bins)
 
 
 def discretise(cfg: GiantSwingTaskConfig, bar_angle, bar_velocity, posture) -> np.ndarray:
