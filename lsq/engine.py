@@ -12,10 +12,12 @@ supplies the model, the action -> control table, the initial state, and what a s
 row means (reward, discretisation, the angle the metrics read).  ``lsq.swing.engine``
 (the giant swing), ``lsq.acrobot.engine`` (dm_control's acrobot) and
 ``lsq.cartpole.engine`` (dm_control's cartpole swing-up) are the MuJoCo domains; each
-keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own that builds its domain
-and hands it here.  Gymnasium's Acrobot-v1 (``lsq.acrobot_v1.engine``) has no MuJoCo
-model: its own numpy engine keeps the same contract (and ``StepOutcome``), as does
-``lsq.gym_task.engine``, any gymnasium environment through gymnasium's vector API.
+keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own, a ``DomainEngine``
+naming its domain class, that builds its domain and hands it here (what the dm_control
+suite's domains share is ``lsq.tabular.SuiteDomain``).  Gymnasium's Acrobot-v1
+(``lsq.acrobot_v1.engine``) has no MuJoCo model: its own numpy engine keeps the same
+contract (and ``StepOutcome``), as does ``lsq.gym_task.engine``, any gymnasium
+environment through gymnasium's vector API.
 
 Episodes that end: ``reset_trials(mask, initial)`` puts some trials at their start and
 leaves the others running (each trial's clock, and the divergence check's expected time,
@@ -166,6 +168,12 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'lsq.engine' has no attribute {name!r}")
 
 
+def check_chunk(n_trials: int, threads: int) -> None:
+    """Refuse a chunk of no trials or an engine of no threads (every engine's contract)."""
+    if n_trials < 1 or threads < 1:
+        raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
+
+
 def open_engine(cfg, n_trials: int, *, threads: int = 1) -> LockstepEngine:
     """Return the lockstep engine of the task ``cfg`` (by ``cfg.name``, see ``domains``)."""
     known = domains()
@@ -185,8 +193,7 @@ class LockstepEngine:
     """
 
     def __init__(self, domain: Domain, n_trials: int, *, threads: int = 1):
-        if n_trials < 1 or threads < 1:
-            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
+        check_chunk(n_trials, threads)
         self.domain = domain
         self.n_trials = n_trials
         self.threads = threads
@@ -359,6 +366,20 @@ class LockstepEngine:
     def physics_state(self) -> np.ndarray:
         """Return a copy of the MuJoCo state rows (time, qpos, qvel) of every trial."""
         return self.state.copy()
+
+
+class DomainEngine(LockstepEngine):
+    """The lockstep engine of one domain class, ``DOMAIN``: ``DomainEngine(cfg, n_trials,
+    threads=...)`` checks the chunk, builds ``DOMAIN(cfg, n_trials)`` and steps it; it
+    keeps ``cfg``.  A domain package's ``LockstepEngine`` is a subclass that names its
+    domain (and may add what its studies read of the state)."""
+
+    DOMAIN: type
+
+    def __init__(self, cfg, n_trials: int, *, threads: int = 1):
+        check_chunk(n_trials, threads)  # before the domain builds its model
+        super().__init__(self.DOMAIN(cfg, n_trials), n_trials, threads=threads)
+        self.cfg = cfg
 
 
 def _sane(state: np.ndarray, finite: np.ndarray | None = None) -> np.ndarray:

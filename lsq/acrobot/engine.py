@@ -14,63 +14,30 @@ task)`` produces from the same initial state for the same actions
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 from lsq import engine as lockstep
 from lsq.acrobot.config import AcrobotTaskConfig
 from lsq.acrobot.discretise import discretise, n_actions, n_states
 from lsq.acrobot.domain import HANGING, JOINTS, Geometry, get_model_and_assets, initial_positions
-from lsq.engine import STATE_SPEC, StepOutcome, state_offsets
-from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
+from lsq.engine import StepOutcome
+from lsq.tabular import SuiteDomain
 
 
-def build_model(cfg: AcrobotTaskConfig | None = None) -> mujoco.MjModel:
-    """Return the MjModel of the suite's acrobot (``cfg`` changes nothing of it)."""
-    return mujoco.MjModel.from_xml_string(*get_model_and_assets())
+class AcrobotDomain(SuiteDomain):
+    """The acrobot for ``n_trials`` trials: model, controls, reward, discretiser, target
+    (the suite domains' common part: ``lsq.tabular.SuiteDomain``)."""
 
-
-class AcrobotDomain:
-    """The acrobot for ``n_trials`` trials: model, controls, reward, discretiser, target."""
-
-    has_target = True
-    terminates = False  # episodes end by the clock only (outcome.terminal is None)
-    # The bounds of one step's reward (LS-Q and UCB-Q normalise Q by them, lsq.td.agents).
-    reward_bounds = (0.0, 1.0)
+    suite = "acrobot"
     joints = JOINTS
-    # What the learning loop (lsq.td.learn) writes: the giant swing's rotation counts and
-    # sustained-giant-swing flag mean nothing here; success (lsq.metrics) replaces them.
-    dropped_columns = GOAL_DROPPED_COLUMNS
-    greedy_columns = GOAL_GREEDY_COLUMNS
+    start = HANGING
+    model_and_assets = staticmethod(get_model_and_assets)
 
     def __init__(self, cfg: AcrobotTaskConfig, n_trials: int):
-        self.cfg = cfg
-        self.model = build_model(cfg)
-        self.substeps = 1  # the suite's Environment: n_sub_steps = 1
-        self.control_period = float(self.model.opt.timestep)
-        if abs(self.control_period - cfg.control_period) > 1e-12:
-            raise ValueError(
-                f"the suite's acrobot steps {self.control_period} s, the config assumes "
-                f"{cfg.control_period} s"
-            )
+        super().__init__(cfg, n_trials, cfg.torques)
         self.n_states = n_states(cfg)
         self.n_actions = n_actions(cfg)
-        self.controls = np.asarray(cfg.torques, dtype=float).reshape(-1, 1)
         self.geometry = Geometry(self.model)
-        offsets = state_offsets(self.model)
-        qpos, qvel = offsets["qpos"], offsets["qvel"]
-        self._qpos = [qpos + int(self.model.joint(j).qposadr[0]) for j in JOINTS]
-        self._qvel = [qvel + int(self.model.joint(j).dofadr[0]) for j in JOINTS]
-        self.n_trials = n_trials
-
-    def metric_options(self) -> dict:
-        """Return the EpisodeAccumulator options: the loop detector's window and period,
-        and the success run (``success_time`` in steps)."""
-        return {
-            "window": self.cfg.loop_window,
-            "max_period": self.cfg.loop_max_period,
-            "success_steps": self.cfg.success_steps,
-        }
 
     def draw_initial(self, rngs):
         """Return the episode's initial positions (None: hanging still), see
@@ -115,40 +82,22 @@ class AcrobotDomain:
         return self.geometry.tip_distance(state[:, self._qpos[0]], state[:, self._qpos[1]])
 
 
-class LockstepEngine(lockstep.LockstepEngine):
+class LockstepEngine(lockstep.DomainEngine):
     """Steps ``n_trials`` acrobot trials in lockstep (``lsq.engine.LockstepEngine``).
 
     ``reset(initial=None)`` puts every trial still at ``initial`` (hanging by default);
     ``step(actions)`` applies one discrete torque per trial for one control step.
     """
 
-    def __init__(self, cfg: AcrobotTaskConfig, n_trials: int, *, threads: int = 1):
-        if n_trials < 1 or threads < 1:
-            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
-        super().__init__(AcrobotDomain(cfg, n_trials), n_trials, threads=threads)
-        self.cfg = cfg
+    DOMAIN = AcrobotDomain
 
     def observation(self) -> dict[str, np.ndarray]:
         """Return the suite's observation of every trial (``AcrobotDomain.observation``)."""
         return self.domain.observation(self.state)
 
 
-def hanging_state(model: mujoco.MjModel, n: int) -> np.ndarray:
-    """Return ``n`` state rows of the acrobot hanging still at time 0."""
-    state = np.zeros((n, mujoco.mj_stateSize(model, STATE_SPEC)))
-    qpos = state_offsets(model)["qpos"]
-    for k, joint in enumerate(JOINTS):
-        state[:, qpos + int(model.joint(joint).qposadr[0])] = HANGING[k]
-    return state
-
-
-def open_loop_physics(
-    cfg: AcrobotTaskConfig, controls: np.ndarray, *, threads: int = 1, periods_per_call: int = 50
-) -> np.ndarray:
-    """Roll out elbow controls ``controls`` [n, control_steps, 1] open loop from hanging
-    still; return the final states (``lsq.engine.open_loop_physics``)."""
-    model = build_model(cfg)
-    initial = hanging_state(model, controls.shape[0])
-    return lockstep.open_loop_physics(
-        model, 1, controls, initial, threads=threads, periods_per_call=periods_per_call
-    )
+# The suite's model, its state rows hanging still at time 0, and the benchmarks' open loop
+# of elbow controls [n, control_steps, 1] from hanging still (lsq.tabular.SuiteDomain).
+build_model = AcrobotDomain.build_model
+hanging_state = AcrobotDomain.start_state
+open_loop_physics = AcrobotDomain.open_loop_physics

@@ -31,25 +31,24 @@ import numpy as np
 from lsq.acrobot_v1.config import AcrobotV1TaskConfig
 from lsq.acrobot_v1.discretise import Discretiser, n_actions, n_states
 from lsq.acrobot_v1.dynamics import DT, GOAL_HEIGHT, Integrator
-from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome
-from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
+from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome, check_chunk
+from lsq.metrics import GOAL_GREEDY_COLUMNS
+from lsq.tabular import GoalDomain
 
 # gymnasium's AcrobotEnv.reset: each state variable uniform on [low, high], then float32.
 START_LOW, START_HIGH = -0.1, 0.1
 STATE_COLUMNS = ("theta1", "theta2", "dtheta1", "dtheta2")
 
 
-class AcrobotV1Domain:
-    """Acrobot-v1 for the loop: reward bounds, target, metrics' options and columns, start."""
+class AcrobotV1Domain(GoalDomain):
+    """Acrobot-v1 for the loop: reward bounds, target, metrics' options and columns, start
+    (a goal domain's options and columns: ``lsq.tabular.GoalDomain``; success is the goal
+    reached)."""
 
-    has_target = True
     terminates = True
     # The bounds of one step's reward (LS-Q and UCB-Q normalise Q by them, lsq.td.agents).
     reward_bounds = (-1.0, 0.0)
     state_columns = STATE_COLUMNS
-    # The giant swing's rotation counts and sustained-giant-swing flag mean nothing here;
-    # success (the goal reached) replaces them (as dm_control's acrobot, lsq.acrobot).
-    dropped_columns = GOAL_DROPPED_COLUMNS
     greedy_columns = {**GOAL_GREEDY_COLUMNS, "greedy_steps": "steps"}
 
     def __init__(self, cfg: AcrobotV1TaskConfig, n_trials: int):
@@ -59,15 +58,6 @@ class AcrobotV1Domain:
         self.n_actions = n_actions(cfg)
         self.torques = np.asarray(cfg.torques, dtype=float)
         self.discretise = Discretiser(cfg)
-
-    def metric_options(self) -> dict:
-        """Return the EpisodeAccumulator options: the loop detector's window and period,
-        and the success run (one step at the goal)."""
-        return {
-            "window": self.cfg.loop_window,
-            "max_period": self.cfg.loop_max_period,
-            "success_steps": self.cfg.success_steps,
-        }
 
     def draw_initial(self, rngs) -> np.ndarray:
         """Return the start [k, 4] of the trials whose Generators ``rngs`` are given, four
@@ -111,8 +101,7 @@ class LockstepEngine:
     """
 
     def __init__(self, cfg: AcrobotV1TaskConfig, n_trials: int, *, threads: int = 1):
-        if n_trials < 1 or threads < 1:
-            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
+        check_chunk(n_trials, threads)
         self.cfg = cfg
         self.domain = AcrobotV1Domain(cfg, n_trials)
         self.n_trials = n_trials

@@ -23,7 +23,6 @@ carrying its own ``qacc_warmstart`` (zeroed by its reset, as the suite's
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 from lsq import engine as lockstep
@@ -38,53 +37,30 @@ from lsq.cartpole.domain import (
     get_model_and_assets,
     initial_state,
 )
-from lsq.engine import STATE_SPEC, StepOutcome, state_offsets
-from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
+from lsq.engine import StepOutcome
+from lsq.tabular import SuiteDomain
 
 
-def build_model(cfg: CartpoleTaskConfig | None = None) -> mujoco.MjModel:
-    """Return the MjModel of the suite's cartpole (``cfg`` changes nothing of it)."""
-    return mujoco.MjModel.from_xml_string(*get_model_and_assets())
+class CartpoleDomain(SuiteDomain):
+    """The cartpole for ``n_trials`` trials: model, controls, reward, discretiser, target
+    (the suite domains' common part: ``lsq.tabular.SuiteDomain``)."""
 
-
-class CartpoleDomain:
-    """The cartpole for ``n_trials`` trials: model, controls, reward, discretiser, target."""
-
-    has_target = True
-    terminates = False  # the suite's episodes end only by the clock
+    suite = "cartpole"
+    joints = JOINTS
+    start = HANGING
+    model_and_assets = staticmethod(get_model_and_assets)
     # Step on mujoco.batch, carrying each trial's solver warmstart as the suite's
     # Environment does (bitwise at the end stops too; lsq.engine).
     warmstart = True
-    # The bounds of one step's reward (LS-Q and UCB-Q normalise Q by them, lsq.td.agents).
-    reward_bounds = (0.0, 1.0)
-    joints = JOINTS
-    # What the learning loop (lsq.td.learn) writes: the giant swing's rotation counts and
-    # sustained-giant-swing flag mean nothing here; success (lsq.metrics) replaces them.
-    dropped_columns = GOAL_DROPPED_COLUMNS
-    greedy_columns = GOAL_GREEDY_COLUMNS
 
     def __init__(self, cfg: CartpoleTaskConfig, n_trials: int):
-        self.cfg = cfg
-        self.model = build_model(cfg)
-        self.substeps = 1  # the suite's Environment: n_sub_steps = 1
-        self.control_period = float(self.model.opt.timestep)
-        if abs(self.control_period - cfg.control_period) > 1e-12:
-            raise ValueError(
-                f"the suite's cartpole steps {self.control_period} s, the config assumes "
-                f"{cfg.control_period} s"
-            )
+        super().__init__(cfg, n_trials, cfg.forces)
         rail = tuple(float(v) for v in self.model.joint("slider").range)
         if rail != SLIDER_RANGE:
             raise ValueError(f"the suite's slider spans {rail}, the config assumes {SLIDER_RANGE}")
         self.n_states = n_states(cfg)
         self.n_actions = n_actions(cfg)
-        self.controls = np.asarray(cfg.forces, dtype=float).reshape(-1, 1)
         self.reward = Reward(self.controls[:, 0])
-        offsets = state_offsets(self.model)
-        qpos, qvel = offsets["qpos"], offsets["qvel"]
-        self._qpos = [qpos + int(self.model.joint(j).qposadr[0]) for j in JOINTS]
-        self._qvel = [qvel + int(self.model.joint(j).dofadr[0]) for j in JOINTS]
-        self.n_trials = n_trials
         # _fill's constants: the columns it reads, the gaussians' exponents, the goal's bounds.
         (self._x, self._q), (self._dx, self._dq) = self._qpos, self._qvel
         self._kx, self._kv = (float(np.log(0.1) / m**2) for m in (CART_MARGIN, RATE_MARGIN))
@@ -96,15 +72,6 @@ class CartpoleDomain:
         self._cart_bound = high
         self._cosine_bound = Reward.cosine_range[0]
         self._work = None
-
-    def metric_options(self) -> dict:
-        """Return the EpisodeAccumulator options: the loop detector's window and period,
-        and the success run (``success_time`` in steps)."""
-        return {
-            "window": self.cfg.loop_window,
-            "max_period": self.cfg.loop_max_period,
-            "success_steps": self.cfg.success_steps,
-        }
 
     def draw_initial(self, rngs):
         """Return the episode's start rows (None: hanging still), see
@@ -194,42 +161,19 @@ class CartpoleDomain:
         self._index = np.empty(n)
 
 
-class LockstepEngine(lockstep.LockstepEngine):
+class LockstepEngine(lockstep.DomainEngine):
     """Steps ``n_trials`` cartpole trials in lockstep (``lsq.engine.LockstepEngine``).
 
     ``reset(initial=None)`` puts every trial at ``initial`` (hanging still and centred by
     default); ``step(actions)`` applies one discrete force per trial for one control step.
     """
 
-    def __init__(self, cfg: CartpoleTaskConfig, n_trials: int, *, threads: int = 1):
-        if n_trials < 1 or threads < 1:
-            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
-        super().__init__(CartpoleDomain(cfg, n_trials), n_trials, threads=threads)
-        self.cfg = cfg
+    DOMAIN = CartpoleDomain
 
 
-def start_state(model: mujoco.MjModel, n: int) -> np.ndarray:
-    """Return ``n`` state rows of the cartpole hanging still, centred, at time 0."""
-    state = np.zeros((n, mujoco.mj_stateSize(model, STATE_SPEC)))
-    qpos = state_offsets(model)["qpos"]
-    for k, joint in enumerate(JOINTS):
-        state[:, qpos + int(model.joint(joint).qposadr[0])] = HANGING[k]
-    return state
-
-
-def open_loop_physics(
-    cfg: CartpoleTaskConfig, controls: np.ndarray, *, threads: int = 1, periods_per_call: int = 50
-) -> np.ndarray:
-    """Roll out slide-motor controls ``controls`` [n, control_steps, 1] open loop from
-    hanging still; return the final states (``lsq.engine.open_loop_physics``)."""
-    model = build_model(cfg)
-    initial = start_state(model, controls.shape[0])
-    return lockstep.open_loop_physics(
-        model,
-        1,
-        controls,
-        initial,
-        threads=threads,
-        periods_per_call=periods_per_call,
-        warmstart=CartpoleDomain.warmstart,
-    )
+# The suite's model, its state rows hanging still and centred at time 0, and the
+# benchmarks' open loop of slide-motor controls [n, control_steps, 1] from there, on
+# mujoco.batch with each trial's warmstart carried (lsq.tabular.SuiteDomain).
+build_model = CartpoleDomain.build_model
+start_state = CartpoleDomain.start_state
+open_loop_physics = CartpoleDomain.open_loop_physics

@@ -168,7 +168,7 @@ class GiantSwingDomain:
         np.clip(r, 0.0, 1.0, out=r)
 
 
-class LockstepEngine(lockstep.LockstepEngine):
+class LockstepEngine(lockstep.DomainEngine):
     """Steps ``n_trials`` giant-swing trials in lockstep (``lsq.engine.LockstepEngine``).
 
     ``reset()`` puts every trial hanging still and returns the discrete states;
@@ -177,11 +177,10 @@ class LockstepEngine(lockstep.LockstepEngine):
     keep).  Raises ``SimulationDiverged`` rather than return a diverged state.
     """
 
+    DOMAIN = GiantSwingDomain
+
     def __init__(self, cfg: GiantSwingTaskConfig, n_trials: int, *, threads: int = 1):
-        if n_trials < 1 or threads < 1:
-            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
-        super().__init__(GiantSwingDomain(cfg, n_trials), n_trials, threads=threads)
-        self.cfg = cfg
+        super().__init__(cfg, n_trials, threads=threads)
         self.targets = self.domain.controls
 
     def toe_height(self) -> np.ndarray:
