@@ -15,9 +15,12 @@ A declaration is data (module names, summary names, figure names), so a domain p
 imports only this module: the pipeline (``lsq.stats``, ``lsq.figures``, ...) resolves
 the names.  The packages are imported on first use (``tasks``), by name.
 
-Analyses that apply to any task (``SHARED_ANALYSES``: ``episodic``, ``task_tuning``,
-``task_sensitivity``) are declared here; an analysis or judge that was renamed is refused
-with its new name (``RENAMED_ANALYSES``; the judges' in ``lsq.claims``).
+An analysis of a kind that several tasks have is made by its factory (``goal_analysis``,
+``robustness_analysis``, ``sensitivity_analysis``, ``tuning_analysis``: the kind's time
+axis, pairing, figures and Holm family, given the name and the summaries), any other as
+an ``AnalysisSpec``.  Analyses that apply to any task (``SHARED_ANALYSES``: ``episodic``,
+``task_tuning``, ``task_sensitivity``) are declared here; an analysis or judge that was
+renamed is refused with its new name (``RENAMED_ANALYSES``; the judges' in ``lsq.claims``).
 """
 
 from __future__ import annotations
@@ -116,39 +119,83 @@ class TaskSpec:
     deciding: dict[str, tuple[tuple[str, str], ...]] = field(default_factory=dict)
 
 
-# Analyses of any task (declared by no package).
-SHARED_ANALYSES = (
-    # a task whose episodes end early (Acrobot-v1, any gymnasium environment): the
-    # learning curve is steps per episode, as Sutton and Barto plot Acrobot-v1's
-    AnalysisSpec(
-        "episodic",
+# The analyses of each kind of experiment, by its name and per-trial summaries: what a
+# task package declares (and the shared analyses below are).
+
+
+def goal_analysis(
+    name: str, summaries: tuple[str, ...], *, curves=GOAL_CURVES, figures: str = "goal_task"
+) -> AnalysisSpec:
+    """Return the main analysis of a task with a goal region: per episode, by problem,
+    ``curves`` and the greedy evaluations' success and loops, the goal's figures
+    (learning curve, first success, stagnant loops; writer ``figures``), levelled."""
+    return AnalysisSpec(
+        name,
         "episode",
-        ("steps", *GOAL_CURVES),
-        EPISODIC_SUMMARIES,
+        curves,
+        summaries,
         False,
         "problem",
-        "episodic",
+        figures,
         sparse_curves=GREEDY_GOAL_CURVES,
         figure_names=GOAL_FIGURES,
         levelled=True,
-    ),
-    # equal tuning (lsq.tuning) on any lockstep task: the summaries every domain's table
-    # has; no target, so no tests
-    AnalysisSpec(
-        "task_tuning", "episode", ("reward",), LEARNING_SUMMARIES, False, "experiment", "tuning"
-    ),
-    # claim 4's sweeps on any lockstep task: the learning summaries; the random level
-    # (random_reward) is claim 4's relative range's zero
-    AnalysisSpec(
-        "task_sensitivity",
+    )
+
+
+def robustness_analysis(
+    name: str, summaries: tuple[str, ...], *, curves=("reward",)
+) -> AnalysisSpec:
+    """Return a robustness experiment's analysis (``lsq.robustness``): LS-Q variants x
+    domain variants against the tuned baselines, paired by trial there (same seed, same
+    random first episode), and its specification curve."""
+    return AnalysisSpec(
+        name,
+        "episode",
+        curves,
+        summaries,
+        True,
+        "experiment",
+        "robustness",
+        figure_names=SPECIFICATION_FIGURES,
+    )
+
+
+def sensitivity_analysis(
+    name: str, summaries: tuple[str, ...], *, levelled: bool = False
+) -> AnalysisSpec:
+    """Return the analysis of claim 4's sweeps (the sensitivity figures of the final and
+    the learning reward); the random level (random_reward) is its relative range's zero."""
+    return AnalysisSpec(
+        name,
         "episode",
         ("reward",),
-        LEARNING_SUMMARIES,
+        summaries,
         False,
         "experiment",
         "sensitivity",
         figure_names=SENSITIVITY_FIGURES,
+        levelled=levelled,
+    )
+
+
+def tuning_analysis(name: str, summaries: tuple[str, ...]) -> AnalysisSpec:
+    """Return an equal tuning's analysis (``lsq.tuning``): every candidate's summaries; no
+    target, so no tests."""
+    return AnalysisSpec(name, "episode", ("reward",), summaries, False, "experiment", "tuning")
+
+
+# Analyses of any task (declared by no package).
+SHARED_ANALYSES = (
+    # a task whose episodes end early (Acrobot-v1, any gymnasium environment): the
+    # learning curve is steps per episode, as Sutton and Barto plot Acrobot-v1's
+    goal_analysis(
+        "episodic", EPISODIC_SUMMARIES, curves=("steps", *GOAL_CURVES), figures="episodic"
     ),
+    # equal tuning and claim 4's sweeps on any lockstep task: the summaries every
+    # domain's table has, the learning ones
+    tuning_analysis("task_tuning", LEARNING_SUMMARIES),
+    sensitivity_analysis("task_sensitivity", LEARNING_SUMMARIES),
 )
 SHARED_DECIDING = {
     "learns_faster": (("episodic", "learning_curve"),),

@@ -9,34 +9,14 @@ Its calibration is a study, ``lsq.studies.acrobot_calibration``.  See docs/acrob
 """
 
 from lsq.acrobot.config import AcrobotTaskConfig
-from lsq.registry import (
-    GOAL_CURVES,
-    GOAL_FIGURES,
-    GREEDY_GOAL_CURVES,
-    SUCCESS_SUMMARIES,
-    AnalysisSpec,
-    TaskSpec,
-)
+from lsq.registry import SUCCESS_SUMMARIES, TaskSpec, goal_analysis
 
 TASK = TaskSpec(
     name="acrobot",
     schema="lsq.acrobot.config",
     engine="lsq.acrobot.engine",
     threaded=True,
-    analyses=(
-        AnalysisSpec(
-            "acrobot",
-            "episode",
-            GOAL_CURVES,
-            SUCCESS_SUMMARIES,
-            False,
-            "problem",
-            "goal_task",
-            sparse_curves=GREEDY_GOAL_CURVES,
-            figure_names=GOAL_FIGURES,
-            levelled=True,
-        ),
-    ),
+    analyses=(goal_analysis("acrobot", SUCCESS_SUMMARIES),),
 )
 
 __all__ = ["AcrobotTaskConfig"]

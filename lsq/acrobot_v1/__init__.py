@@ -9,7 +9,7 @@ See docs/acrobot_v1.md.
 """
 
 from lsq.acrobot_v1.config import AcrobotV1TaskConfig
-from lsq.registry import EPISODIC_SUMMARIES, SPECIFICATION_FIGURES, AnalysisSpec, TaskSpec
+from lsq.registry import EPISODIC_SUMMARIES, TaskSpec, robustness_analysis
 
 # Its main experiment's analysis is the shared ``episodic`` one (lsq.registry).
 TASK = TaskSpec(
@@ -17,16 +17,8 @@ TASK = TaskSpec(
     schema="lsq.acrobot_v1.config",
     engine="lsq.acrobot_v1.engine",
     analyses=(
-        # robustness (lsq.robustness), paired by trial there
-        AnalysisSpec(
-            "acrobot_v1_robustness",
-            "episode",
-            ("steps", "reward"),
-            EPISODIC_SUMMARIES,
-            True,
-            "experiment",
-            "robustness",
-            figure_names=SPECIFICATION_FIGURES,
+        robustness_analysis(
+            "acrobot_v1_robustness", EPISODIC_SUMMARIES, curves=("steps", "reward")
         ),
     ),
 )

@@ -10,15 +10,7 @@ discrete forces, the tabular state (``discretise``), the protocol and the succes
 """
 
 from lsq.cartpole.config import CartpoleTaskConfig
-from lsq.registry import (
-    GOAL_CURVES,
-    GOAL_FIGURES,
-    GOAL_SUMMARIES,
-    GREEDY_GOAL_CURVES,
-    SPECIFICATION_FIGURES,
-    AnalysisSpec,
-    TaskSpec,
-)
+from lsq.registry import GOAL_SUMMARIES, TaskSpec, goal_analysis, robustness_analysis
 
 TASK = TaskSpec(
     name="cartpole",
@@ -26,29 +18,8 @@ TASK = TaskSpec(
     engine="lsq.cartpole.engine",
     threaded=True,
     analyses=(
-        AnalysisSpec(
-            "cartpole",
-            "episode",
-            GOAL_CURVES,
-            GOAL_SUMMARIES,
-            False,
-            "problem",
-            "goal_task",
-            sparse_curves=GREEDY_GOAL_CURVES,
-            figure_names=GOAL_FIGURES,
-            levelled=True,
-        ),
-        # robustness (lsq.robustness), paired by trial there
-        AnalysisSpec(
-            "cartpole_robustness",
-            "episode",
-            ("reward",),
-            GOAL_SUMMARIES,
-            True,
-            "experiment",
-            "robustness",
-            figure_names=SPECIFICATION_FIGURES,
-        ),
+        goal_analysis("cartpole", GOAL_SUMMARIES),
+        robustness_analysis("cartpole_robustness", GOAL_SUMMARIES),
     ),
     deciding={
         "learns_faster": (("cartpole", "learning_curve"),),

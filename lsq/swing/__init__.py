@@ -4,7 +4,15 @@
 config (``lsq.swing.config``) does not pay for importing dm_control and MuJoCo.
 """
 
-from lsq.registry import LEARNING_SUMMARIES, LOOP_SUMMARIES, AnalysisSpec, TaskSpec
+from lsq.registry import (
+    LEARNING_SUMMARIES,
+    LOOP_SUMMARIES,
+    AnalysisSpec,
+    TaskSpec,
+    robustness_analysis,
+    sensitivity_analysis,
+    tuning_analysis,
+)
 from lsq.swing.config import GiantSwingTaskConfig
 
 # The giant swing's summaries: the learning ones, its rotations' and the loops'.
@@ -43,33 +51,9 @@ TASK = TaskSpec(
             trajectories=True,
             levelled=True,
         ),
-        AnalysisSpec(
-            "swing_sensitivity",
-            "episode",
-            ("reward",),
-            SWING_SUMMARIES,
-            False,
-            "experiment",
-            "sensitivity",
-            figure_names=("sensitivity_final_reward", "sensitivity_learning_reward"),
-            levelled=True,
-        ),
-        # equal tuning (lsq.tuning): every candidate's summaries; no target, so no tests
-        AnalysisSpec(
-            "swing_tuning", "episode", ("reward",), SWING_SUMMARIES, False, "experiment", "tuning"
-        ),
-        # robustness (lsq.robustness): LS-Q variants x domain variants against the tuned
-        # baselines, paired by trial there (same seed, same random first episode)
-        AnalysisSpec(
-            "swing_robustness",
-            "episode",
-            ("reward",),
-            SWING_SUMMARIES,
-            True,
-            "experiment",
-            "robustness",
-            figure_names=("specification_curve_learning_reward",),
-        ),
+        sensitivity_analysis("swing_sensitivity", SWING_SUMMARIES, levelled=True),
+        tuning_analysis("swing_tuning", SWING_SUMMARIES),
+        robustness_analysis("swing_robustness", SWING_SUMMARIES),
     ),
     deciding={
         "learns_faster": (("swing", "learning_curve"),),
