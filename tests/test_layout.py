@@ -10,8 +10,9 @@ its own layer and the layers below it, never one above; in a layer of peers (the
 the learners) one package does not import another.
 
 - low level, the modules in the package root and nothing else (``ROOT_MODULES``): the
-  lockstep engine, seeding, validation, the episode protocol, the LS model, the episode
-  metrics, the task registry and the small helpers;
+  lockstep engine, seeding, validation, the episode protocol (and its config fields), the
+  LS model, the episode metrics, what the domains' discretisers and engine adapters share
+  (``lsq.tabular``), the task registry and the small helpers;
 - domains: ``lsq.swing``, ``lsq.acrobot`` and every package of ``lsq.engine.DOMAINS``:
   model, task, discretiser, engine adapter, metrics, reference controller;
 - learners: ``lsq.td`` (the tabular TD agents and their loop) and ``lsq.bandits``;
@@ -19,7 +20,7 @@ the learners) one package does not import another.
 - ``lsq.run``: what is simulated (config, plan, trials, tables, tuning, trajectories);
   above the analysis, since the plan checks the judges a config names and the tuning
   selects by the statistics;
-- ``lsq.report``: what is shown (figures, the HTML report);
+- ``lsq.report.html``: what is shown (figures, the HTML report);
 - tools: ``lsq.studies`` (the calibrations and the agents' checks) and ``lsq.bench``.
 """
 
