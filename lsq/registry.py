@@ -77,7 +77,12 @@ class AnalysisSpec:
     refuses to build without them), ``per_condition``: file name patterns it writes per
     condition (``{}``: the condition); ``trajectories``: its writer reads recorded
     trajectories (``lsq.run.trajectories``); ``levelled``: the report gives the levelling of
-    its conditions (``lsq.analysis.claims.levelling``).
+    its conditions (``lsq.analysis.claims.levelling``); ``priority``: its experiments' jobs'
+    scheduling priority in the DAG (2: a tuning, whose short jobs gate every tuned
+    condition; 1: the longest jobs and chains, started first so that their chains overlap
+    the other experiments' trials; 0: the rest; docs/performance.md); ``calibration``: the
+    study the DAG runs for each of its experiments, whose criteria the report shows (a
+    module with ``lsq.studies.swing_calibration``'s command line), or None.
     """
 
     name: str
@@ -92,6 +97,8 @@ class AnalysisSpec:
     per_condition: tuple[str, ...] = ()
     trajectories: bool = False
     levelled: bool = False
+    priority: int = 0
+    calibration: str | None = None
 
 
 @dataclass(frozen=True)
@@ -124,11 +131,17 @@ class TaskSpec:
 
 
 def goal_analysis(
-    name: str, summaries: tuple[str, ...], *, curves=GOAL_CURVES, figures: str = "goal_task"
+    name: str,
+    summaries: tuple[str, ...],
+    *,
+    curves=GOAL_CURVES,
+    figures: str = "goal_task",
+    priority: int = 1,
 ) -> AnalysisSpec:
     """Return the main analysis of a task with a goal region: per episode, by problem,
     ``curves`` and the greedy evaluations' success and loops, the goal's figures
-    (learning curve, first success, stagnant loops; writer ``figures``), levelled."""
+    (learning curve, first success, stagnant loops; writer ``figures``), levelled; its
+    jobs among the first (``priority``)."""
     return AnalysisSpec(
         name,
         "episode",
@@ -140,6 +153,7 @@ def goal_analysis(
         sparse_curves=GREEDY_GOAL_CURVES,
         figure_names=GOAL_FIGURES,
         levelled=True,
+        priority=priority,
     )
 
 
@@ -158,6 +172,7 @@ def robustness_analysis(
         "experiment",
         "robustness",
         figure_names=SPECIFICATION_FIGURES,
+        priority=1,
     )
 
 
@@ -182,7 +197,9 @@ def sensitivity_analysis(
 def tuning_analysis(name: str, summaries: tuple[str, ...]) -> AnalysisSpec:
     """Return an equal tuning's analysis (``lsq.run.tuning``): every candidate's summaries; no
     target, so no tests."""
-    return AnalysisSpec(name, "episode", ("reward",), summaries, False, "experiment", "tuning")
+    return AnalysisSpec(
+        name, "episode", ("reward",), summaries, False, "experiment", "tuning", priority=2
+    )
 
 
 # Analyses of any task (declared by no package).

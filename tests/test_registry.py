@@ -9,6 +9,7 @@ The test's task is a chain walk in numpy: states 0 .. 4, action 1 steps right an
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 import textwrap
 
@@ -319,3 +320,32 @@ def test_an_old_analysis_name_is_refused_with_its_new_name(old):
 def test_an_unknown_analysis_is_refused_naming_the_known_ones():
     with pytest.raises(ConfigError, match=r"analysis='nope' is not one of \[.*'episodic'"):
         Plan(minimal_config(analysis="nope"), scale="smoke", validate=False)
+
+
+def test_the_dag_tables_of_the_analyses_are_declared():
+    """The workflow's job priorities, its calibration jobs and its trajectory inputs read
+    the analyses' declarations (``priority``, ``calibration``, ``trajectories``), not
+    their names: the tunings first, then the long main and robustness experiments; the
+    giant swing's main analysis alone records trajectories and has a calibration study."""
+    known = registry.analyses()
+    by_priority = {
+        level: {n for n, spec in known.items() if spec.priority == level} for level in (0, 1, 2)
+    }
+    assert by_priority[2] == {"swing_tuning", "task_tuning"}
+    assert by_priority[1] == {
+        "swing", "swing_robustness", "acrobot_v1_robustness", "cartpole_robustness",
+        "episodic", "cartpole",
+    } | ({"dm_suite"} & set(known))  # fmt: skip
+    assert {n for n, s in known.items() if s.trajectories} == {"swing"}
+    assert {n: s.calibration for n, s in known.items() if s.calibration} == {
+        "swing": "lsq.studies.swing_calibration"
+    }
+    assert importlib.util.find_spec(known["swing"].calibration) is not None
+
+
+def test_the_plan_names_the_calibrated_experiments(config):
+    from lsq.run.plan import Plan
+
+    plan = Plan(config, "smoke", validate=False)
+    assert plan.calibrated_experiments() == ["swing"]  # not its tuning, robustness, sweeps
+    assert plan.analysis_spec("swing_robustness").priority == 1

@@ -16,7 +16,8 @@ TASK = TaskSpec(
     schema="lsq.acrobot.config",
     engine="lsq.acrobot.engine",
     threaded=True,
-    analyses=(goal_analysis("acrobot", SUCCESS_SUMMARIES),),
+    # a negative control of short jobs: scheduled after the long ones
+    analyses=(goal_analysis("acrobot", SUCCESS_SUMMARIES, priority=0),),
 )
 
 __all__ = ["AcrobotTaskConfig"]

@@ -834,6 +834,20 @@ class Plan:
         """Return the analysis kind of an experiment (bandit, bandit_grid, swing, ...)."""
         return self.experiments[experiment].spec["analysis"]
 
+    def analysis_spec(self, experiment: str) -> registry.AnalysisSpec:
+        """Return the declaration of an experiment's analysis (``lsq.registry``)."""
+        return registry.analyses()[self.analysis(experiment)]
+
+    def calibrated_experiments(self) -> list[str]:
+        """Return the experiments the DAG runs their analysis's calibration study for (not
+        a tuning experiment's: it runs the main experiment's task)."""
+        tuning = set(self.tuning_experiments())
+        return [
+            e
+            for e in self.experiments
+            if self.analysis_spec(e).calibration is not None and e not in tuning
+        ]
+
 
 def _read_cache(path: str | Path, stamp: str) -> set[str]:
     try:

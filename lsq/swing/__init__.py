@@ -50,6 +50,8 @@ TASK = TaskSpec(
             per_condition=("motion_{}.gif", "reward_{}.png"),
             trajectories=True,
             levelled=True,
+            priority=1,
+            calibration="lsq.studies.swing_calibration",
         ),
         sensitivity_analysis("swing_sensitivity", SWING_SUMMARIES, levelled=True),
         tuning_analysis("swing_tuning", SWING_SUMMARIES),

@@ -65,6 +65,8 @@ rule calibration:
         "../envs/lsq.yaml"
     params:
         python=PYTHON,
+        # the study its analysis declares (lsq.registry: the giant swing's criteria)
+        study=lambda w: PLAN.analysis_spec(w.experiment).calibration,
         # the task of the experiment's first (problem, untuned condition): no trial needs
         # to finish
         overrides=lambda w: json.dumps(PLAN.problem_overrides(PLAN.task_chunk(w.experiment))[0]),
@@ -75,7 +77,7 @@ rule calibration:
         # ... and its trials: the experiment's own, read from its per-trial summaries
         learned=calibration_trials,
     shell:
-        "{params.python} -m lsq.studies.swing_calibration {params.size} --skip-q --threads 1 "
+        "{params.python} -m {params.study} {params.size} --skip-q --threads 1 "
         "--overrides {params.overrides:q} {params.agent:q} {params.learned:q} "
         "--json {output:q} > {log:q} 2>&1"
 

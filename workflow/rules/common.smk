@@ -6,7 +6,7 @@ def trajectories_of(wildcards):
     show it."""
     experiment = wildcards.experiment
     # a tuning experiment's candidates are summarised in its selection table instead
-    if PLAN.analysis(experiment) in ("swing",) and experiment not in PLAN.tuning_experiments():
+    if PLAN.analysis_spec(experiment).trajectories and experiment not in PLAN.tuning_experiments():
         conditions = PLAN.experiments[experiment].conditions
         return {
             "trajectories": [f"results/trajectories/{experiment}/{c}.parquet" for c in conditions]
@@ -21,35 +21,13 @@ def robustness_of(wildcards):
     return {}
 
 
-def swing_experiments():
-    """The experiments whose domain calibration the report shows (not a tuning experiment's:
-    it runs the main experiment's task)."""
-    return [
-        e for e in EXPERIMENTS if PLAN.analysis(e) == "swing" and e not in PLAN.tuning_experiments()
-    ]
-
-
-# Longest first: the tuning's short jobs gate every tuned condition (2); the main
-# experiment's and the robustness's long jobs and chains (1) start before the short ones
-# (0), which fill the two cores at the end instead of a long job trailing alone (the
-# 48-minute paper DAG ended on one robustness job, started last; docs/performance.md).
-PRIORITY = {
-    "swing_tuning": 2,
-    "task_tuning": 2,
-    "swing": 1,
-    "swing_robustness": 1,
-    "acrobot_v1_robustness": 1,
-    "cartpole_robustness": 1,
-    "episodic": 1,
-    "cartpole": 1,
-}
-
-
 def chain_priority(wildcards):
-    """Jobs of the experiments with the longest jobs and chains after their trials (table,
-    stats, the trajectories' re-simulation, figures) run first (``PRIORITY``), so the
-    chain overlaps the other experiments' trials instead of trailing them."""
-    return PRIORITY.get(PLAN.analysis(wildcards.experiment), 0)
+    """Longest first, as each analysis declares (``lsq.registry.AnalysisSpec.priority``):
+    the tunings' short jobs gate every tuned condition (2); the main experiments' and the
+    robustness studies' long jobs and chains after their trials (table, stats, the
+    trajectories' re-simulation, figures) start before the short ones (1), which fill the
+    two cores at the end instead of a long job trailing alone (docs/performance.md)."""
+    return PLAN.analysis_spec(wildcards.experiment).priority
 
 
 def _tuned_selection_file(wildcards):

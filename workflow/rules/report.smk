@@ -21,7 +21,7 @@ rule report:
         stats=expand(rules.stats.output, experiment=EXPERIMENTS),
         figures=expand(rules.figures.output, experiment=EXPERIMENTS),
         conditions=expand(rules.table.output.conditions, experiment=EXPERIMENTS),
-        calibration=expand(rules.calibration.output, experiment=swing_experiments()),
+        calibration=expand(rules.calibration.output, experiment=PLAN.calibrated_experiments()),
         tuning=expand("results/tuning/{experiment}.yaml", experiment=PLAN.tuning_experiments()),
         robustness=expand(
             "results/stats/{experiment}/robustness.csv",
