@@ -126,3 +126,17 @@ def test_stacking_benchmark_reports_its_ratio_side_by_side(tmp_path):
         result["separate_us_per_trial_step"] / result["stacked_us_per_trial_step"]
     )
     assert (result["conditions"], result["useful_trial_steps"], result["repeats"]) == (11, 880, 2)
+
+
+def test_gymnasium_benchmark_reports_its_ratios_side_by_side(tmp_path):
+    result = run_bench(tmp_path, "gymnasium", *("--trials", "3", "--steps", "30", "--repeats", "2"))
+    assert result["engine_over_vector_env"] == (
+        result["engine_us_per_trial_step"] / result["vector_env_us_per_trial_step"]
+    )
+    # CartPole-v1's engine drives SyncVectorEnv: its native vector env is reported beside
+    assert result["vectorization_mode"] == "sync"
+    assert result["engine_over_native"] == (
+        result["engine_us_per_trial_step"] / result["native_us_per_trial_step"]
+    )
+    assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (3, 30, 2)
+    assert result["engine_resets_per_trial_step"] > 0  # random actions end episodes

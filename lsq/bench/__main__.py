@@ -16,6 +16,10 @@ BENCHMARKS = {
     "acrobot": ("lsq.bench.acrobot", "dm_control acrobot simulation speed"),
     "cartpole": ("lsq.bench.cartpole", "dm_control cartpole swing-up simulation speed"),
     "acrobot_v1": ("lsq.bench.acrobot_v1", "Acrobot-v1 engine against gymnasium's env.step"),
+    "gymnasium": (
+        "lsq.bench.gymnasium",
+        "task=gymnasium's engine against gymnasium's own vector env stepped alone",
+    ),
     "stacking": ("lsq.bench.stacking", "conditions of other options: separate against stacked"),
 }
 
