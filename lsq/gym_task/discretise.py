@@ -25,23 +25,47 @@ def n_states(cfg: GymTaskConfig) -> int:
 
 
 class Discretiser:
-    """Maps observations [n, dim] to state indices [n] (int64)."""
+    """Maps observations [n, dim] to state indices [n] (int64).
+
+    Each variable's bins are ``bin_of``'s, computed the same way (the same float64
+    operations, so the same bins bit for bit), with the per-call work cut to a few
+    array operations a variable: the engine calls it every step."""
 
     def __init__(self, cfg: GymTaskConfig):
         self.variables = cfg.variables
         counts = [v["bins"] for v in self.variables]
         self._place = [math.prod(counts[i + 1 :]) for i in range(len(counts))]
+        # per variable: (index, place, edges) or (index, place, low, n / (high - low), n - 1)
+        self._plan = []
+        for variable, place in zip(self.variables, self._place, strict=True):
+            if "edges" in variable:
+                self._plan.append((variable["index"], place, variable["edges"]))
+            else:
+                n, low, high = variable["bins"], variable["low"], variable["high"]
+                self._plan.append((variable["index"], place, low, n / (high - low), n - 1))
 
     def __call__(self, observation: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Return the state index of each row of ``observation`` [n, dim] (or of one
         observation [dim]), written into ``out`` (int64 [n]) if given."""
-        observation = np.asarray(observation)
+        observation = np.asarray(observation, dtype=np.float64)
         if observation.ndim == 1:
             return self(observation[None, :])[0]
         state = np.zeros(len(observation), dtype=np.int64) if out is None else out
-        state[...] = 0
-        for variable, place in zip(self.variables, self._place, strict=True):
-            state += place * bin_of(variable, observation[:, variable["index"]])
+        for k, (index, place, *bins) in enumerate(self._plan):
+            x = observation[:, index]
+            if len(bins) == 1:  # edges: the number of edges <= x
+                b = np.searchsorted(bins[0], x, side="right")
+            else:  # uniform bins, clipped to the end bins
+                low, scale, top = bins
+                b = np.floor((x - low) * scale)
+                np.clip(b, 0, top, out=b)
+                b = b.astype(np.int64)
+            if place != 1:
+                b *= place
+            if k == 0:
+                np.copyto(state, b, casting="unsafe")
+            else:
+                state += b
         return state
 
 

@@ -113,7 +113,9 @@ def make_vector_env(cfg: GymTaskConfig, n_trials: int):
             f"task.vectorization='vector_entry_point': {cfg.id} has no native vector env "
             "that can leave resets to the loop; use auto or sync"
         )
-    env = gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="sync", vector_kwargs=disabled)
+    # copy=False: the engine copies each observation into its own state at once
+    sync = {**disabled, "copy": False}
+    env = gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="sync", vector_kwargs=sync)
     return MaskedResets(env)
 
 
@@ -124,14 +126,15 @@ class MaskedResets:
     def __init__(self, env):
         self.env = env
 
-    def reset_rows(self, mask: np.ndarray, seeds: list[int]) -> np.ndarray:
-        """Reset the envs of ``mask`` from ``seeds``; return every env's observation."""
-        full: list[int | None] = [None] * len(mask)
-        for row, seed in zip(np.flatnonzero(mask), seeds, strict=True):
-            full[row] = seed
-        if mask.all():
-            observation, _ = self.env.reset(seed=full)
+    def reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list[int]) -> np.ndarray:
+        """Reset the envs ``rows`` (``mask``'s) from ``seeds``; return every env's
+        observation (the vector env's own array: copy what you keep)."""
+        if len(rows) == len(mask):
+            observation, _ = self.env.reset(seed=seeds)
         else:
+            full: list[int | None] = [None] * len(mask)
+            for row, seed in zip(rows.tolist(), seeds, strict=True):
+                full[row] = seed
             observation, _ = self.env.reset(seed=full, options={"reset_mask": mask})
         return np.asarray(observation)
 
@@ -169,11 +172,11 @@ class CartPoleByHand:
 
         return isinstance(env.unwrapped, CartPoleVectorEnv)
 
-    def reset_rows(self, mask: np.ndarray, seeds: list[int]) -> np.ndarray:
-        """Put the envs of ``mask`` at the single env's seeded starts; return every env's
-        observation (float32, as the vector env returns it)."""
+    def reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list[int]) -> np.ndarray:
+        """Put the envs ``rows`` (``mask``'s) at the single env's seeded starts; return
+        every env's observation (float32, as the vector env returns it)."""
         vector = self.vector
-        for row, seed in zip(np.flatnonzero(mask), seeds, strict=True):
+        for row, seed in zip(rows.tolist(), seeds, strict=True):
             self.single.reset(seed=seed)
             vector.state[:, row] = self.single.unwrapped.state
         vector.steps[mask] = 0
@@ -227,7 +230,7 @@ class LockstepEngine:
             angle=np.zeros(n_trials),
             velocity=np.zeros(n_trials),
             at_target=np.zeros(n_trials, dtype=bool),
-            terminal=np.zeros(n_trials, dtype=bool),
+            terminal=self.terminated,  # the environment's terminated: one array
         )
 
     def close(self) -> None:
@@ -260,23 +263,25 @@ class LockstepEngine:
             raise ValueError(f"mask has shape {mask.shape}, need ({self.n_trials},)")
         rows = np.flatnonzero(mask)
         if initial is None:
-            initial = np.full(len(rows), self.cfg.evaluation_seed)
-        initial = np.asarray(initial)
-        if initial.shape != (len(rows),):
-            raise ValueError(f"initial has shape {initial.shape}, need ({len(rows)},)")
-        self._reset_rows(mask, [int(s) for s in initial])
+            seeds = [self.cfg.evaluation_seed] * len(rows)
+        else:
+            initial = np.asarray(initial)
+            if initial.shape != (len(rows),):
+                raise ValueError(f"initial has shape {initial.shape}, need ({len(rows)},)")
+            seeds = [int(s) for s in initial]
+        self._reset_rows(mask, rows, seeds)
         out = self.outcome
         out.rewards[rows] = 0.0
-        out.terminal[rows] = False
         out.at_target[rows] = False
-        self.terminated[rows] = self.truncated[rows] = False
-        self.steps[rows] = 0
+        self.terminated[rows] = False  # out.terminal
+        self.truncated[rows] = False
         self._open[rows] = True
-        self._observe(rows)
+        self._observe()  # the other rows' states are unchanged: so are their values
 
-    def _reset_rows(self, mask: np.ndarray, seeds: list[int]) -> None:
-        """Reset the envs of ``mask`` from ``seeds``, each alone (``make_vector_env``)."""
-        self.state[mask] = self._stepper.reset_rows(mask, seeds)[mask]
+    def _reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list[int]) -> None:
+        """Reset the envs ``rows`` from ``seeds``, each alone (``make_vector_env``)."""
+        self.state[rows] = self._stepper.reset_rows(mask, rows, seeds)[rows]
+        self.steps[rows] = 0
 
     def step(self, actions: np.ndarray) -> StepOutcome:
         """Apply each trial's discrete action (int [n_trials]) for one environment step;
@@ -287,49 +292,51 @@ class LockstepEngine:
         gymnasium steps no ended episode."""
         actions = np.asarray(actions)
         if not self._open.all():
-            closed = ~self._open
-            self._reset_rows(closed, [self.cfg.evaluation_seed] * int(closed.sum()))
-            self.steps[closed] = 0
+            closed = np.flatnonzero(~self._open)
+            self._reset_rows(~self._open, closed, [self.cfg.evaluation_seed] * len(closed))
             self._open[closed] = True
-        if self._values is None:
-            env_actions = actions.astype(np.int64) + self._start
-        else:
+        if self._values is not None:
             env_actions = self._values[actions]
+        elif self._start == 0 and actions.dtype == np.int64:
+            env_actions = actions
+        else:
+            env_actions = actions.astype(np.int64) + self._start
         observation, reward, terminated, truncated, _ = self._stepper.step(env_actions)
-        self.state[...] = observation
+        np.copyto(self.state, observation)
         self.steps += 1
-        np.copyto(self.terminated, terminated)
+        np.copyto(self.terminated, terminated)  # out.terminal
         np.copyto(self.truncated, truncated)
         self._open &= ~(self.terminated | self.truncated)
         out = self.outcome
         np.copyto(out.rewards, reward)
-        np.copyto(out.terminal, self.terminated)
         self._check()
         if self.cfg.success == "terminated":
             np.copyto(out.at_target, self.terminated)
         else:
             np.copyto(out.at_target, ~self.terminated & (self.steps >= self.cfg.episode_steps))
-        self._observe(slice(None))
+        self._observe()
         return out
 
-    def _observe(self, rows) -> None:
-        """Fill the discrete state and the metrics' angle of ``rows`` from ``state``."""
+    def _observe(self) -> None:
+        """Fill the discrete state and the metrics' angle of every trial from ``state``."""
         out = self.outcome
-        out.states[rows] = self.domain.discretise(self.state[rows])
+        self.domain.discretise(self.state, out=out.states)
         if self.cfg.angle_index is not None:
-            out.angle[rows] = self.state[rows, self.cfg.angle_index]
+            np.copyto(out.angle, self.state[:, self.cfg.angle_index])
 
     def _check(self) -> None:
         """Refuse an observation that is not finite (or huge), and a reward outside the
-        declared bounds (the agents' normalisation would be wrong)."""
-        ok = np.isfinite(self.state).all(axis=1) & (np.abs(self.state).max(axis=1) < MAX_ABS_STATE)
-        if not ok.all():
+        declared bounds (the agents' normalisation would be wrong).  (One reduction each
+        while all is well: a NaN fails the comparison too.)"""
+        if not np.abs(self.state).max() < MAX_ABS_STATE:
+            ok = np.isfinite(self.state).all(axis=1)
+            ok &= np.abs(self.state).max(axis=1) < MAX_ABS_STATE
             trial = int(np.flatnonzero(~ok)[0])
             detail = f"(observation {self.state[trial].tolist()})"
             raise SimulationDiverged(trial, int(self.steps[trial]), detail)
         rewards = self.outcome.rewards
-        outside = (rewards < self.cfg.reward_low) | (rewards > self.cfg.reward_high)
-        if outside.any():
+        if rewards.min() < self.cfg.reward_low or rewards.max() > self.cfg.reward_high:
+            outside = (rewards < self.cfg.reward_low) | (rewards > self.cfg.reward_high)
             trial = int(np.flatnonzero(outside)[0])
             raise ConfigError(
                 f"task.reward_bounds={[self.cfg.reward_low, self.cfg.reward_high]}: "
