@@ -17,12 +17,22 @@ drawn before either is timed) and are timed over ``--steps`` vector steps:
     ``reset(seed=...)``), ``step`` alone: no outcome, no discretisation, and its
     autoreset steps (an env reset in place of a step) count as trial-steps.
 
-``engine_over_vector_env`` is (a) / (b) (target: at most 1.3).  Where the engine does not
-drive the environment's native vector env (``vector_entry_point``: CartPole-v1's
-``CartPoleVectorEnv``, numpy over all envs at once), that is stepped the same way as (c),
-for information (``native_us_per_trial_step``, ``engine_over_native``): it is not what
-the engine could drive (docs/gymnasium.md).  With ``--repeats`` k the sides run in turn
-k times (a, b, c, a, b, c, ...); each cost is CPU time (``time.process_time``: a shared
+``engine_over_vector_env`` is (a) / (b) (target: at most 1.3).  For information:
+
+(c) masked resets: the same vector env as the engine builds it (SyncVectorEnv, autoreset
+    ``DISABLED``, ``copy=False``), ``step`` and, where an env's episode ended
+    (``terminated`` or ``truncated``), gymnasium's ``reset(options={"reset_mask":
+    ended})`` (unseeded: each env's next start from its own stream), nothing else: what
+    the engine asks of gymnasium, so (a) / (c) (``engine_over_masked_resets``) is the
+    engine's own share and (c) / (b) what the library charges for resets the loop
+    decides (``masked_resets_over_vector_env``);
+(d) native: where the engine does not drive the environment's native vector env
+    (``vector_entry_point``: CartPole-v1's ``CartPoleVectorEnv``, numpy over all envs
+    at once), that one stepped as (b) (``native_us_per_trial_step``,
+    ``engine_over_native``): not what the engine could drive (docs/gymnasium.md).
+
+With ``--repeats`` k the sides run in turn
+k times (a, b, c, d, a, b, ...); each cost is CPU time (``time.process_time``: a shared
 machine's other processes disturb it less than wall time), reported as the least and the
 median of its k, and the ratios are of the least (another process's burst only slows a
 measurement).
@@ -73,6 +83,8 @@ def measure(args: argparse.Namespace) -> dict:
     actions = np.random.default_rng(args.seed).integers(n_actions, size=(steps, n))
     sides = {"engine": lambda: engine_run(task, args.seed, actions)}
     sides["vector_env"] = lambda: vector_env_run(task, mode, actions, args.seed)
+    if mode == "sync":
+        sides["masked_resets"] = lambda: masked_resets_run(task, actions, args.seed)
     if native:
         sides["native"] = lambda: vector_env_run(task, "vector_entry_point", actions, args.seed)
     costs: dict[str, list[float]] = {name: [] for name in sides}
@@ -92,6 +104,9 @@ def measure(args: argparse.Namespace) -> dict:
     result["engine_over_vector_env_median"] = (
         result["engine_us_per_trial_step_median"] / result["vector_env_us_per_trial_step_median"]
     )
+    if "masked_resets" in least:
+        result["engine_over_masked_resets"] = least["engine"] / least["masked_resets"]
+        result["masked_resets_over_vector_env"] = least["masked_resets"] / least["vector_env"]
     if native:
         result["engine_over_native"] = least["engine"] / least["native"]
     return {
@@ -157,6 +172,33 @@ def vector_env_run(task, mode: str, actions: np.ndarray, seed: int) -> tuple[flo
         start = time.process_time()
         for row in env_actions:
             env.step(row)
+        seconds = time.process_time() - start
+    finally:
+        env.close()
+    return seconds, 0
+
+
+def masked_resets_run(task, actions: np.ndarray, seed: int) -> tuple[float, int]:
+    """Step the engine's own vector env (SyncVectorEnv, autoreset DISABLED, copy=False)
+    with ``actions``, each env whose episode ended reset by gymnasium's masked reset
+    (unseeded) and nothing else; return its CPU seconds (and 0)."""
+    from gymnasium.vector import AutoresetMode
+
+    options = {"autoreset_mode": AutoresetMode.DISABLED, "copy": False}
+    n = actions.shape[1]
+    env = gymnasium.make_vec(task.id, n, vectorization_mode="sync", vector_kwargs=options)
+    try:
+        env.reset(seed=[seed + i for i in range(n)])
+        if task.action_values is None:
+            env_actions = actions + int(env.single_action_space.start)
+        else:
+            env_actions = task.action_values[actions]
+        start = time.process_time()
+        for row in env_actions:
+            _, _, terminated, truncated, _ = env.step(row)
+            ended = terminated | truncated
+            if ended.any():
+                env.reset(options={"reset_mask": ended})
         seconds = time.process_time() - start
     finally:
         env.close()
