@@ -236,6 +236,29 @@ def test_bsa_boxes_are_162_with_their_boundaries():
     assert discretise(np.array([-2.0, -1.0, -0.2, -1.0])) == 0
 
 
+def test_the_discretiser_is_bin_of_bit_for_bit():
+    """Its whole-array bins equal the per-variable definition (``bin_of``) on every value:
+    on edges and bounds, outside them, infinities and NaN (edges); few edges, many
+    (searched), uniform bins."""
+    many = list(np.linspace(-1.0, 1.0, 40))
+    task = GymTaskConfig(
+        observation={"0": {"edges": [-0.5, 0.0, 0.5]}, "1": {"bins": 7, "low": -2.0, "high": 3.0},
+                     "2": {"edges": many}, "3": {"bins": 3, "low": -1.0, "high": 1.0}},
+        reward_bounds=[0.0, 1.0],
+    )  # fmt: skip
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-4, 4, size=(400, 4))
+    x[:40] = rng.choice([-0.5, 0.0, 0.5, -2.0, 3.0, -1.0, 1.0, *many[:5]], size=(40, 4))
+    x[40:45, [0, 2]] = [[np.inf, -np.inf], [np.nan, np.nan], [-np.inf, np.inf], [0, 0], [1, 1]]
+    places = [7 * 41 * 3, 41 * 3, 3, 1]
+    expected = sum(
+        place * bin_of(v, x[:, v["index"]]) for v, place in zip(task.variables, places, strict=True)
+    )
+    assert np.array_equal(Discretiser(task)(x), expected)
+    out = np.zeros(len(x), dtype=np.int64)
+    assert Discretiser(task)(x, out=out) is out and np.array_equal(out, expected)
+
+
 def engine_states(task) -> int:
     with open_engine(task, 1) as engine:
         return engine.n_states

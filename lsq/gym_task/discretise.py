@@ -18,6 +18,8 @@ import numpy as np
 
 from lsq.gym_task.config import GymTaskConfig
 
+MANY_EDGES = 16  # more edges than this: a variable's bins by searchsorted
+
 
 def n_states(cfg: GymTaskConfig) -> int:
     """Return the number of discrete states."""
@@ -27,22 +29,34 @@ def n_states(cfg: GymTaskConfig) -> int:
 class Discretiser:
     """Maps observations [n, dim] to state indices [n] (int64).
 
-    Each variable's bins are ``bin_of``'s, computed the same way (the same float64
-    operations, so the same bins bit for bit), with the per-call work cut to a few
-    array operations a variable: the engine calls it every step."""
+    The same bins as ``bin_of``'s, bit for bit, in a few whole-array operations (the
+    engine calls it every step): ``state`` is the sum over variables of ``place * bin``,
+    and an edges variable's ``bin(x)`` = k - (the number of edges e with x < e), the
+    count ``searchsorted(..., side="right")`` gives, NaN and infinities included, so
+    every edge of every variable is one column of a comparison ``x < e`` and
+    ``state = sum(place * k) - (x < e) @ place``.  A uniform variable's bin is
+    ``bin_of``'s own floor and clip, on all uniform variables at once.  The sums are of
+    integers below ``MAX_STATES``, exact in float64.  (A variable of more than
+    ``MANY_EDGES`` edges is searched instead: log k comparisons a value, not k.)"""
 
     def __init__(self, cfg: GymTaskConfig):
         self.variables = cfg.variables
         counts = [v["bins"] for v in self.variables]
         self._place = [math.prod(counts[i + 1 :]) for i in range(len(counts))]
-        # per variable: (index, place, edges) or (index, place, low, n / (high - low), n - 1)
-        self._plan = []
-        for variable, place in zip(self.variables, self._place, strict=True):
-            if "edges" in variable:
-                self._plan.append((variable["index"], place, variable["edges"]))
-            else:
-                n, low, high = variable["bins"], variable["low"], variable["high"]
-                self._plan.append((variable["index"], place, low, n / (high - low), n - 1))
+        planned = list(zip(self.variables, self._place, strict=True))
+        edges = [(v, p) for v, p in planned if "edges" in v and len(v["edges"]) <= MANY_EDGES]
+        # a variable of many edges: searchsorted (log k a value, not k comparisons)
+        self._searched = [(v, p) for v, p in planned if len(v.get("edges", ())) > MANY_EDGES]
+        self._edge_column = np.array([v["index"] for v, _ in edges for _ in v["edges"]], int)
+        self._edges = np.array([e for v, _ in edges for e in v["edges"]], dtype=np.float64)
+        self._edge_place = np.array([p for v, p in edges for _ in v["edges"]], np.float64)
+        self._base = sum(p * len(v["edges"]) for v, p in edges)
+        uniform = [(v, p) for v, p in planned if "low" in v]
+        self._column = np.array([v["index"] for v, _ in uniform], dtype=int)
+        self._low = np.array([v["low"] for v, _ in uniform], dtype=np.float64)
+        self._scale = np.array([v["bins"] / (v["high"] - v["low"]) for v, _ in uniform])
+        self._top = np.array([v["bins"] - 1 for v, _ in uniform], dtype=np.float64)
+        self._uniform_place = np.array([p for _, p in uniform], dtype=np.float64)
 
     def __call__(self, observation: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Return the state index of each row of ``observation`` [n, dim] (or of one
@@ -50,23 +64,24 @@ class Discretiser:
         observation = np.asarray(observation, dtype=np.float64)
         if observation.ndim == 1:
             return self(observation[None, :])[0]
-        state = np.zeros(len(observation), dtype=np.int64) if out is None else out
-        for k, (index, place, *bins) in enumerate(self._plan):
-            x = observation[:, index]
-            if len(bins) == 1:  # edges: the number of edges <= x
-                b = np.searchsorted(bins[0], x, side="right")
-            else:  # uniform bins, clipped to the end bins
-                low, scale, top = bins
-                b = np.floor((x - low) * scale)
-                np.clip(b, 0, top, out=b)
-                b = b.astype(np.int64)
-            if place != 1:
-                b *= place
-            if k == 0:
-                np.copyto(state, b, casting="unsafe")
-            else:
-                state += b
-        return state
+        if len(self._edges):
+            below = np.take(observation, self._edge_column, axis=1)
+            np.less(below, self._edges, out=below)  # 1.0 where x < e
+            state = self._base - np.dot(below, self._edge_place)
+        else:
+            state = np.zeros(len(observation))
+        for variable, place in self._searched:
+            x = observation[:, variable["index"]]
+            state += place * np.searchsorted(variable["edges"], x, side="right")
+        if len(self._column):
+            x = observation[:, self._column]
+            bins = np.floor((x - self._low) * self._scale)
+            np.clip(bins, 0, self._top, out=bins)
+            state += np.dot(bins, self._uniform_place)
+        if out is None:
+            return state.astype(np.int64)
+        np.copyto(out, state, casting="unsafe")
+        return out
 
 
 def bin_of(variable: dict, x: np.ndarray) -> np.ndarray:
