@@ -1,6 +1,6 @@
 """task=gymnasium: any registered gymnasium environment, stepped in lockstep through its
-vector API, bitwise a plain loop over ``gymnasium.make(id)``; bad declarations refused
-naming the key (docs/gymnasium.md)."""
+vector API, each trial bitwise a plain loop over one ``gymnasium.make(id)`` seeded once;
+bad declarations refused naming the key (docs/gymnasium.md)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from lsq import seeding
 from lsq.engine import open_engine
 from lsq.gym_task.config import GymTaskConfig, ObservationVariable
 from lsq.gym_task.discretise import Discretiser, bin_of
-from lsq.gym_task.engine import LockstepEngine
+from lsq.gym_task.engine import CONTINUE, LockstepEngine
 from lsq.td import learn
 from lsq.validation import ConfigError
 
@@ -90,31 +90,43 @@ def run_engine(task, seeds, episodes: int, rule):
     return records
 
 
-def plain_loop(env_id: str, record: dict, action_values=None) -> dict:
-    """Replay one episode on ``gymnasium.make(env_id)``: reset with its seed, its actions."""
+def plain_loop(env_id: str, episodes: list[dict], action_values=None) -> list[dict]:
+    """Replay one trial's episodes on one ``gymnasium.make(env_id)``: ``reset(seed=s)``
+    before the first (s its recorded seed), ``reset()`` before each later one (recorded
+    as CONTINUE), then its actions."""
     env = gymnasium.make(env_id)
-    obs, _ = env.reset(seed=record["seed"])
-    out = {"obs": [obs], "rewards": [], "terminated": [], "truncated": []}
-    for action in record["actions"]:
-        act = action if action_values is None else action_values[action]
-        obs, reward, terminated, truncated, _ = env.step(act)
-        out["obs"].append(obs)
-        out["rewards"].append(float(reward))
-        out["terminated"].append(bool(terminated))
-        out["truncated"].append(bool(truncated))
+    replayed = []
+    for k, record in enumerate(episodes):
+        if k == 0:
+            assert record["seed"] >= 0
+            obs, _ = env.reset(seed=record["seed"])
+        else:
+            assert record["seed"] == CONTINUE
+            obs, _ = env.reset()
+        out = {"obs": [obs], "rewards": [], "terminated": [], "truncated": []}
+        for action in record["actions"]:
+            act = action if action_values is None else action_values[action]
+            obs, reward, terminated, truncated, _ = env.step(act)
+            out["obs"].append(obs)
+            out["rewards"].append(float(reward))
+            out["terminated"].append(bool(terminated))
+            out["truncated"].append(bool(truncated))
+        replayed.append(out)
     env.close()
-    return out
+    return replayed
 
 
 @pytest.mark.parametrize("seed", [3, 20130601])
 def test_cartpole_trials_equal_a_plain_gymnasium_loop_bit_for_bit(seed):
     task = cartpole()
     seeds = seeding.trial_seeds(seed, 0, 4)
-    records = run_engine(task, seeds, 2, policy)
+    records = run_engine(task, seeds, 3, policy)
     endings = set()
-    for trial in records:
-        for record in trial:
-            plain = plain_loop("CartPole-v1", record)
+    for i, trial in enumerate(records):
+        # the first reset's seed is the first draw of the trial's INITIAL stream
+        first = seeding.stream(seeds[i], seeding.INITIAL).integers(2**63)
+        assert trial[0]["seed"] == first
+        for record, plain in zip(trial, plain_loop("CartPole-v1", trial), strict=True):
             assert np.array_equal(np.array(record["obs"]), np.array(plain["obs"]))
             for key in ("rewards", "terminated", "truncated"):
                 assert record[key] == plain[key], key
@@ -125,16 +137,67 @@ def test_cartpole_trials_equal_a_plain_gymnasium_loop_bit_for_bit(seed):
 def test_box_actions_pendulum_equal_a_plain_loop_bit_for_bit():
     task = GymTaskConfig(**PENDULUM, episode_steps=60)
     seeds = seeding.trial_seeds(5, 0, 3)
-    records = run_engine(task, seeds, 2, lambda i, rng, obs: int(rng.integers(3)))
+    records = run_engine(task, seeds, 3, lambda i, rng, obs: int(rng.integers(3)))
     for trial in records:
-        for record in trial:
-            plain = plain_loop("Pendulum-v1", record, task.action_values)
+        for record, plain in zip(
+            trial, plain_loop("Pendulum-v1", trial, task.action_values), strict=True
+        ):
             assert np.array_equal(np.array(record["obs"]), np.array(plain["obs"]))
             assert record["rewards"] == plain["rewards"]
 
 
+def test_draw_initial_seeds_each_trial_once_then_continues_its_stream():
+    with LockstepEngine(cartpole(), 2) as engine:
+        domain = engine.domain
+        rngs = [seeding.stream(s, seeding.INITIAL) for s in seeding.trial_seeds(4, 0, 2)]
+        first = domain.draw_initial(rngs)
+        expected = [seeding.stream(s, seeding.INITIAL).integers(2**63)
+                    for s in seeding.trial_seeds(4, 0, 2)]  # fmt: skip
+        assert first.tolist() == expected and (first >= 0).all()
+        assert domain.draw_initial(rngs[1:]).tolist() == [CONTINUE]
+        # another trial's Generator (even of the same seed) is drawn from afresh
+        again = seeding.stream(seeding.trial_seed(4, 1), seeding.INITIAL)
+        assert domain.draw_initial([again]).tolist() == [expected[1]]
+        # CONTINUE needs the trial's stream: a trial reset only for an evaluation has none
+        engine.reset()
+        engine.reset_trials(np.array([True, False]), np.array([7]))
+        engine.reset_trials(np.array([True, False]), np.array([CONTINUE]))
+        with pytest.raises(ValueError, match="trial 1 has no stream yet"):
+            engine.reset_trials(np.array([False, True]), np.array([CONTINUE]))
+
+
+def steps_to_end(engine, row: int) -> None:
+    """Step the engine (action 0 for all) until trial ``row``'s episode has ended."""
+    while not (engine.terminated[row] or engine.truncated[row]):
+        engine.step(np.zeros(engine.n_trials, dtype=np.int64))
+
+
+def test_an_evaluation_starts_from_its_seed_and_leaves_the_trials_stream_alone():
+    task = cartpole(evaluation_seed=99)
+    plain = gymnasium.make("CartPole-v1")
+    starts = [plain.reset(seed=11)[0], plain.reset()[0], plain.reset()[0]]
+    evaluation, _ = gymnasium.make("CartPole-v1").reset(seed=99)
+    one, other = np.array([True, False]), np.array([False, True])
+    with LockstepEngine(task, 2) as engine:
+        engine.reset(np.array([11, 12]))
+        own = engine.env.get_attr("np_random")[0]
+        assert np.array_equal(engine.state[0], starts[0])
+        steps_to_end(engine, 0)
+        engine.reset_trials(one, np.array([CONTINUE]))
+        assert np.array_equal(engine.state[0], starts[1])
+        steps_to_end(engine, 0)
+        engine.reset_trials(one, None)  # a greedy evaluation: its own seed and stream
+        assert np.array_equal(engine.state[0], evaluation)
+        assert engine.env.get_attr("np_random")[0] is not own
+        engine.reset_trials(other, np.array([CONTINUE]))  # the other trial goes on alone
+        steps_to_end(engine, 0)
+        engine.reset_trials(one, np.array([CONTINUE]))  # back to the trial's own stream
+        assert engine.env.get_attr("np_random")[0] is own
+        assert np.array_equal(engine.state[0], starts[2])
+
+
 def test_a_trial_does_not_depend_on_the_chunk():
-    task = cartpole()
+    task = cartpole(greedy_evaluations=2)
     agent = lsq_config.to_trial(lsq_config.compose(["task=gym_cartpole", "agent=q_egreedy"])).agent
     task.episodes = 4
     seeds = seeding.trial_seeds(11, 0, 3)
@@ -167,26 +230,35 @@ def test_auto_takes_sync_for_cartpole_whose_native_env_autoresets():
         LockstepEngine(GymTaskConfig(**PENDULUM, vectorization="vector_entry_point"), 2)
 
 
-def by_hand(record: dict) -> dict:
-    """Replay one episode on a CartPoleVectorEnv of one env stepped by hand: its state set
-    to the single env's seeded start, its autoreset never armed."""
+def by_hand(episodes: list[dict]) -> list[dict]:
+    """Replay one trial's episodes on a CartPoleVectorEnv of one env stepped by hand: its
+    state set to one single env's starts (seeded once, ``reset()`` after), its autoreset
+    never armed."""
     from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
 
     vector = CartPoleVectorEnv(num_envs=1)
     vector.reset(seed=0)
     single = gymnasium.make("CartPole-v1")
-    single.reset(seed=record["seed"])
-    vector.state[:, 0] = single.unwrapped.state
-    out = {"obs": [vector.state.T.astype(np.float32)[0]], "rewards": [], "terminated": [],
-           "truncated": []}  # fmt: skip
-    for action in record["actions"]:
-        vector.prev_done[...] = False
-        obs, reward, terminated, truncated, _ = vector.step(np.array([action]))
-        out["obs"].append(obs[0])
-        out["rewards"].append(float(reward[0]))
-        out["terminated"].append(bool(terminated[0]))
-        out["truncated"].append(bool(truncated[0]))
-    return out
+    replayed = []
+    for k, record in enumerate(episodes):
+        if k == 0:
+            single.reset(seed=record["seed"])
+        else:
+            assert record["seed"] == CONTINUE
+            single.reset()
+        vector.state[:, 0] = single.unwrapped.state
+        vector.steps[0] = 0
+        out = {"obs": [vector.state.T.astype(np.float32)[0]], "rewards": [],
+               "terminated": [], "truncated": []}  # fmt: skip
+        for action in record["actions"]:
+            vector.prev_done[...] = False
+            obs, reward, terminated, truncated, _ = vector.step(np.array([action]))
+            out["obs"].append(obs[0])
+            out["rewards"].append(float(reward[0]))
+            out["terminated"].append(bool(terminated[0]))
+            out["truncated"].append(bool(truncated[0]))
+        replayed.append(out)
+    return replayed
 
 
 def test_native_cartpole_stepped_by_hand_is_bitwise_the_vector_env_and_near_the_single():
@@ -195,11 +267,10 @@ def test_native_cartpole_stepped_by_hand_is_bitwise_the_vector_env_and_near_the_
     task = cartpole(vectorization="vector_entry_point")
     with LockstepEngine(task, 2) as engine:
         assert isinstance(engine.env.unwrapped, CartPoleVectorEnv)
-    records = run_engine(task, seeding.trial_seeds(3, 0, 4), 2, policy)
+    records = run_engine(task, seeding.trial_seeds(3, 0, 4), 3, policy)
     endings = set()
     for trial in records:
-        for record in trial:
-            reference = by_hand(record)
+        for record, reference in zip(trial, by_hand(trial), strict=True):
             assert np.array_equal(np.array(record["obs"]), np.array(reference["obs"]))
             for key in ("rewards", "terminated", "truncated"):
                 assert record[key] == reference[key], key

@@ -34,8 +34,9 @@ MAX_STATES = 10_000_000  # the table's rows (Q is [trials, states, actions] in m
 # flag), or the episode running to its step limit without terminating (a balance task,
 # e.g. CartPole, whose ``terminated`` is the pole falling).
 SUCCESS = ("terminated", "time_limit")
-# How the trials are vectorised: gymnasium's native vector env where it can leave the
-# resets to the loop, else SyncVectorEnv ("auto"); or either by name.
+# How the trials are vectorised: SyncVectorEnv, one gymnasium.make env per trial ("auto",
+# "sync"); or CartPole-v1's native CartPoleVectorEnv stepped by hand ("vector_entry_point";
+# lsq.gym_task.engine says why no native vector env is taken as it is).
 VECTORIZATION = ("auto", "sync", "vector_entry_point")
 
 
@@ -74,7 +75,8 @@ class GymTaskConfig(EpisodeProtocol):
     success: str = "terminated"
     # The observation variable the episode metrics read as an angle (None: none, 0).
     angle: str | None = None
-    # The seed of the greedy evaluations' reset (every evaluation from the same start).
+    # The seed of the greedy evaluations' reset (every evaluation from the same start, on
+    # a stream of its own: the trial's is kept aside).
     evaluation_seed: int = 0
     vectorization: str = "auto"
     loop_window: int = 100

@@ -2,38 +2,54 @@
 
 ``LockstepEngine(cfg, n_trials, threads=1)`` keeps the loop's engine contract
 (``lsq.engine``; ``lsq.td.learn`` drives it) over ``gymnasium.make_vec(task.id,
-n_trials)``: ``reset``, ``reset_trials`` (only the masked trials, each from its own seed),
-``step`` and ``outcome`` (``terminal``: the environment's ``terminated``).  The loop, not
-gymnasium, decides when a trial resets, so the vector env runs with autoreset
-``DISABLED`` and resets through ``reset(seed=[...], options={"reset_mask": mask})``.
+n_trials)``: ``reset``, ``reset_trials`` (only the masked trials), ``step`` and ``outcome``
+(``terminal``: the environment's ``terminated``).  The loop, not gymnasium, decides when
+a trial resets, so the vector env runs with autoreset ``DISABLED`` and resets through
+``reset(seed=[...], options={"reset_mask": mask})``.
 
-Which vector env (``task.vectorization``): ``auto`` takes the environment's native
-vector env (``vector_entry_point``) only where it can be built with autoreset
-``DISABLED`` (so each env resets alone, from its own seed), else ``SyncVectorEnv``, the
-single environments of ``gymnasium.make`` stepped in turn.  CartPole-v1's native
-``CartPoleVectorEnv`` cannot: it autoresets on the next step (``NEXT_STEP`` only), and its
-``reset`` restarts every env from one shared stream, so a trial could neither keep its
-own stream nor reset when the loop's episode ends; ``auto`` takes ``SyncVectorEnv`` for
-it, bitwise the single env by construction.  ``vector_entry_point`` steps it by hand
-instead (``CartPoleByHand``: a reset writes the single env's seeded start into the
-trial's column and no env is left armed for autoreset), bitwise that vector env stepped
-so; it need not equal the single env in the last bit (numpy's vectorised sine and cosine
-on arrays against the C library's on scalars; a step agrees within 1e-12 from the same
-state, ``tests/test_gym_task.py``), which is why ``auto`` does not take it.
+Random streams: a trial is one environment with one random stream, as a plain loop over
+one ``gymnasium.make(task.id)`` seeded once.  Its first reset is seeded: ``reset(seed=s)``,
+``s`` one draw from the trial's INITIAL stream (``lsq.seeding``; ``GymDomain.
+draw_initial``), which seeds the env's own ``np_random``; every later learning episode
+starts from an unseeded ``reset()``, the next start from that same stream
+(``draw_initial`` gives ``CONTINUE`` for a trial it has seeded).  A greedy evaluation
+resets from ``task.evaluation_seed`` (``initial=None``): a fresh stream, as a fresh env's
+``reset(seed=task.evaluation_seed)``, so every evaluation starts (and, in an environment
+whose steps draw from ``np_random``, runs) alike; the trial's own stream is kept aside
+and given back to its env (``set_attr("np_random", ...)``) at the trial's next
+``CONTINUE`` reset, so its learning episodes are that plain loop whether or not
+evaluations come between them.  Not a seed per episode: a seeded reset builds a new
+Generator (a SeedSequence hashed, a PCG64 seeded: about 16 of the 20 us a CartPole-v1
+reset costs), once per episode, and the masked reset's own cost comes on top
+(docs/gymnasium.md, Cost).
+
+Which vector env (``task.vectorization``): ``auto`` and ``sync`` take ``SyncVectorEnv``,
+the single environments of ``gymnasium.make``, one per trial, stepped in turn: bitwise
+the single env by construction.  Gymnasium's native vector envs (``vector_entry_point``:
+CartPole-v1's ``CartPoleVectorEnv``; the phys2d ones, on jax) cannot leave the resets to
+the loop: they autoreset on the next step (``NEXT_STEP`` only) and draw every env's
+start from one stream shared by the batch, so a trial could neither keep its own stream
+nor reset when the loop's episode ends.  ``vector_entry_point`` steps CartPoleVectorEnv
+by hand instead (``CartPoleByHand``: a reset writes the single env's start, drawn from the
+trial's own stream, into the trial's column, and no env is left armed for autoreset),
+bitwise that vector env stepped so; it need not equal the single env in the last bit
+(numpy's vectorised sine and cosine on arrays against the C library's on scalars; a step
+agrees within 1e-12 from the same state, ``tests/test_gym_task.py``), which is why
+``auto`` does not take it; any other native env is refused naming the key.
 
 ``GymDomain`` says what the loop needs to know: the declared reward bounds, the success
 condition as the target (``at_target``: ``terminated``, or with ``task.success:
 time_limit`` the step limit reached without terminating; a success is one such step),
-the loop detector's options, the episode table's columns, and the start:
-``draw_initial(rngs)`` draws each trial's reset seed from its own Generator (its INITIAL
-stream, ``lsq.seeding``), so its starts are gymnasium's own ``reset(seed=...)``;
-``initial=None`` resets from ``task.evaluation_seed`` (the greedy evaluations' start).
+the loop detector's options, the episode table's columns, and the starts
+(``draw_initial``, above).
 
 Equivalence: a trial's observations, rewards, ``terminated`` and ``truncated`` are
-bitwise those of a plain loop over ``gymnasium.make(task.id)`` reset with the same seeds
-and given the same actions (``tests/test_gym_task.py``): SyncVectorEnv steps exactly
-such environments, one per trial, so a trial depends neither on the others nor on the
-chunk size.  ``threads`` is accepted for the contract and unused.
+bitwise those of a plain loop over one ``gymnasium.make(task.id)``, ``reset(seed=s)``
+once and ``reset()`` before each later learning episode, given the same actions, and
+each greedy evaluation those of a fresh one reset with ``task.evaluation_seed``
+(``tests/test_gym_task.py``): SyncVectorEnv steps exactly such environments, one per
+trial, so a trial depends neither on the others nor on the chunk size.  ``threads`` is
+accepted for the contract and unused.
 """
 
 from __future__ import annotations
@@ -47,6 +63,7 @@ from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
 from lsq.validation import ConfigError
 
 SEED_RANGE = 2**63  # reset seeds drawn from [0, 2^63): any int gymnasium's np_random takes
+CONTINUE = -1  # a reset "seed": the trial's next start from its own stream (reset())
 
 
 class GymDomain:
@@ -64,6 +81,7 @@ class GymDomain:
         self.n_states = n_states(cfg)
         self.reward_bounds = (cfg.reward_low, cfg.reward_high)
         self.discretise = Discretiser(cfg)
+        self._seeded: dict[int, np.random.Generator] = {}  # id -> the INITIAL streams drawn
 
     def metric_options(self) -> dict:
         """Return the EpisodeAccumulator options: the loop detector's window and period,
@@ -75,67 +93,94 @@ class GymDomain:
         }
 
     def draw_initial(self, rngs) -> np.ndarray:
-        """Return the reset seeds [k] (int64) of the trials whose Generators ``rngs`` are
-        given, one draw from each."""
-        return np.array([rng.integers(SEED_RANGE) for rng in rngs], dtype=np.int64)
+        """Return the reset seeds [k] (int64) of the trials whose INITIAL Generators
+        ``rngs`` are given: at a trial's first reset one draw from its Generator (the seed
+        of its env's stream), ``CONTINUE`` after (its next start from that stream).
+
+        (A trial is known by its Generator, held here, so no other can take its id.)"""
+        seeds = np.empty(len(rngs), dtype=np.int64)
+        for k, rng in enumerate(rngs):
+            if self._seeded.get(id(rng)) is rng:
+                seeds[k] = CONTINUE
+            else:
+                self._seeded[id(rng)] = rng
+                seeds[k] = rng.integers(SEED_RANGE)
+        return seeds
 
 
 def make_vector_env(cfg: GymTaskConfig, n_trials: int):
     """Return the trials' vector env as a stepper (``reset_rows``, ``step``, ``env``).
 
-    ``auto``: the native vector env where it can be built with autoreset DISABLED, else
-    the synchronous one (with autoreset DISABLED); ``sync``: the synchronous one;
-    ``vector_entry_point``: the native one, with autoreset DISABLED or, for
-    CartPoleVectorEnv, stepped by hand (``CartPoleByHand``; module docstring)."""
+    ``auto`` and ``sync``: the synchronous one, with autoreset DISABLED
+    (``MaskedResets``); ``vector_entry_point``: CartPoleVectorEnv stepped by hand
+    (``CartPoleByHand``), any other native one refused (module docstring)."""
     import gymnasium
     from gymnasium.vector import AutoresetMode
 
-    disabled = {"autoreset_mode": AutoresetMode.DISABLED}
-    has_native = gymnasium.spec(cfg.id).vector_entry_point is not None
-    if cfg.vectorization != "sync" and has_native:
-        try:  # a native vector env takes its options as the constructor's kwargs
-            env = gymnasium.make_vec(
-                cfg.id, n_trials, vectorization_mode="vector_entry_point", **disabled
-            )
-        except (TypeError, gymnasium.error.Error):  # it takes no autoreset mode
-            env = None
-        if env is not None and env.metadata.get("autoreset_mode") == AutoresetMode.DISABLED:
-            return MaskedResets(env)
-        if env is not None:
-            env.close()
     if cfg.vectorization == "vector_entry_point":
-        if has_native:
+        if gymnasium.spec(cfg.id).vector_entry_point is not None:
             native = gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="vector_entry_point")
             if CartPoleByHand.fits(native):
                 return CartPoleByHand(native, cfg.id)
             native.close()
         raise ConfigError(
             f"task.vectorization='vector_entry_point': {cfg.id} has no native vector env "
-            "that can leave resets to the loop; use auto or sync"
+            "that can leave resets and streams to the trials; use auto or sync"
         )
     # copy=False: the engine copies each observation into its own state at once
-    sync = {**disabled, "copy": False}
-    env = gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="sync", vector_kwargs=sync)
+    options = {"autoreset_mode": AutoresetMode.DISABLED, "copy": False}
+    env = gymnasium.make_vec(cfg.id, n_trials, vectorization_mode="sync", vector_kwargs=options)
     return MaskedResets(env)
 
 
 class MaskedResets:
-    """A vector env with autoreset DISABLED: each env resets alone, from its own seed,
-    through gymnasium's ``reset(seed=[...], options={"reset_mask": mask})``."""
+    """SyncVectorEnv with autoreset DISABLED: each env resets alone through gymnasium's
+    ``reset(seed=[...], options={"reset_mask": mask})``, seeded (a new stream) or not
+    (the next start from the trial's own stream, its env's ``np_random``)."""
 
     def __init__(self, env):
         self.env = env
+        n = env.num_envs
+        self.streams: list = [None] * n  # each trial's own np_random, once seeded
+        # the env's np_random is an evaluation's; the trial's own is in ``streams``
+        self.lent = np.zeros(n, dtype=bool)
 
-    def reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list[int]) -> np.ndarray:
-        """Reset the envs ``rows`` (``mask``'s) from ``seeds``; return every env's
-        observation (the vector env's own array: copy what you keep)."""
+    def reset_rows(
+        self, mask: np.ndarray, rows: np.ndarray, seeds: list, own: bool = True
+    ) -> np.ndarray:
+        """Reset the envs ``rows`` (``mask``'s), each from its seed in ``seeds`` or, where
+        None, from the trial's own stream; a seeded reset starts the trial's own stream
+        if ``own``, else lends the env an evaluation's.  Return every env's observation
+        (the vector env's own array: copy what you keep)."""
+        rows = rows.tolist()
+        give_back = []
+        for row, seed in zip(rows, seeds, strict=True):
+            if seed is None:
+                if self.streams[row] is None:
+                    raise ValueError(f"trial {row} has no stream yet: its first reset needs a seed")
+                if self.lent[row]:
+                    give_back.append(row)
+        if give_back:
+            streams = list(self.env.get_attr("np_random"))
+            for row in give_back:
+                streams[row] = self.streams[row]
+            self.env.set_attr("np_random", streams)
+            self.lent[give_back] = False
         if len(rows) == len(mask):
-            observation, _ = self.env.reset(seed=seeds)
+            observation, _ = self.env.reset(seed=list(seeds))
         else:
             full: list[int | None] = [None] * len(mask)
-            for row, seed in zip(rows.tolist(), seeds, strict=True):
+            for row, seed in zip(rows, seeds, strict=True):
                 full[row] = seed
             observation, _ = self.env.reset(seed=full, options={"reset_mask": mask})
+        seeded = [row for row, seed in zip(rows, seeds, strict=True) if seed is not None]
+        if seeded and own:
+            streams = self.env.get_attr("np_random")
+            for row in seeded:
+                self.streams[row] = streams[row]
+            self.lent[seeded] = False
+        elif seeded:
+            self.lent[seeded] = True
         return np.asarray(observation)
 
     def step(self, actions):
@@ -151,11 +196,12 @@ class CartPoleByHand:
 
     It autoresets on the next step only and restarts every env from one shared stream,
     so the loop's resets are made by hand: a reset env's state is the one
-    ``gymnasium.make(id).reset(seed=...)`` draws (its float64 ``state``), written into
-    the vector env's column with its step count and done flag cleared, and no env is
-    ever left done before a step (``prev_done`` cleared), so gymnasium's autoreset never
-    fires.  The steps are the vector env's own (numpy on arrays: within 1e-12 of the
-    single env's from the same state, not necessarily bitwise)."""
+    ``gymnasium.make(id).reset(...)`` draws (its float64 ``state``), seeded or from the
+    trial's own stream (that env's ``np_random`` set to it), written into the vector
+    env's column with its step count and done flag cleared, and no env is ever left done
+    before a step (``prev_done`` cleared), so gymnasium's autoreset never fires.  The
+    steps are the vector env's own (numpy on arrays: within 1e-12 of the single env's
+    from the same state, not necessarily bitwise)."""
 
     def __init__(self, env, env_id: str):
         import gymnasium
@@ -164,6 +210,7 @@ class CartPoleByHand:
         self.vector = env.unwrapped
         self.single = gymnasium.make(env_id)
         self.vector.reset(seed=0)  # allocates the state, steps and done arrays
+        self.streams: list = [None] * env.num_envs  # each trial's own np_random
 
     @staticmethod
     def fits(env) -> bool:
@@ -172,13 +219,24 @@ class CartPoleByHand:
 
         return isinstance(env.unwrapped, CartPoleVectorEnv)
 
-    def reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list[int]) -> np.ndarray:
-        """Put the envs ``rows`` (``mask``'s) at the single env's seeded starts; return
-        every env's observation (float32, as the vector env returns it)."""
-        vector = self.vector
+    def reset_rows(
+        self, mask: np.ndarray, rows: np.ndarray, seeds: list, own: bool = True
+    ) -> np.ndarray:
+        """Put the envs ``rows`` (``mask``'s) at the single env's starts (``MaskedResets.
+        reset_rows``); return every env's observation (float32, as the vector env
+        returns it)."""
+        vector, single = self.vector, self.single
         for row, seed in zip(rows.tolist(), seeds, strict=True):
-            self.single.reset(seed=seed)
-            vector.state[:, row] = self.single.unwrapped.state
+            if seed is None:
+                if self.streams[row] is None:
+                    raise ValueError(f"trial {row} has no stream yet: its first reset needs a seed")
+                single.np_random = self.streams[row]
+                single.reset()
+            else:
+                single.reset(seed=seed)
+                if own:
+                    self.streams[row] = single.np_random
+            vector.state[:, row] = single.unwrapped.state
         vector.steps[mask] = 0
         vector.prev_done[mask] = False
         return vector.state.T.astype(np.float32)
@@ -248,28 +306,35 @@ class LockstepEngine:
         return self.state.copy()
 
     def reset(self, initial=None) -> np.ndarray:
-        """Reset every trial from ``initial`` (seeds [n_trials]; None: the evaluation
-        seed); return the discrete states."""
+        """Reset every trial from ``initial`` (seeds [n_trials], or ``CONTINUE``; None:
+        the evaluation seed); return the discrete states."""
         self.reset_trials(np.ones(self.n_trials, dtype=bool), initial)
         return self.outcome.states.copy()
 
     def reset_trials(self, mask, initial=None) -> None:
-        """Reset the trials where ``mask`` [n_trials] is True, each from its seed in
-        ``initial`` [k] (k = mask.sum(), in order; None: ``task.evaluation_seed``), and
-        refill their rows of ``outcome`` (reward 0, terminal False); the others are
-        untouched."""
+        """Reset the trials where ``mask`` [n_trials] is True, each from its entry in
+        ``initial`` [k] (k = mask.sum(), in order): a seed (>= 0: ``reset(seed=...)``, a
+        new stream for the trial) or ``CONTINUE`` (``reset()``: the next start from the
+        trial's own stream); None: from ``task.evaluation_seed``, on a stream of the
+        evaluation's own (module docstring).  Refill their rows of ``outcome`` (reward 0,
+        terminal False); the others are untouched."""
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != (self.n_trials,):
             raise ValueError(f"mask has shape {mask.shape}, need ({self.n_trials},)")
         rows = np.flatnonzero(mask)
         if initial is None:
-            seeds = [self.cfg.evaluation_seed] * len(rows)
+            self._reset_rows(mask, rows, [self.cfg.evaluation_seed] * len(rows), own=False)
         else:
             initial = np.asarray(initial)
             if initial.shape != (len(rows),):
                 raise ValueError(f"initial has shape {initial.shape}, need ({len(rows)},)")
-            seeds = [int(s) for s in initial]
-        self._reset_rows(mask, rows, seeds)
+            seeds = initial.tolist()
+            for k, seed in enumerate(seeds):
+                if seed == CONTINUE:
+                    seeds[k] = None
+                elif seed < 0:
+                    raise ValueError(f"initial {initial.tolist()}: seeds >= 0 or CONTINUE")
+            self._reset_rows(mask, rows, seeds, own=True)
         out = self.outcome
         out.rewards[rows] = 0.0
         out.at_target[rows] = False
@@ -278,9 +343,9 @@ class LockstepEngine:
         self._open[rows] = True
         self._observe()  # the other rows' states are unchanged: so are their values
 
-    def _reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list[int]) -> None:
-        """Reset the envs ``rows`` from ``seeds``, each alone (``make_vector_env``)."""
-        self.state[rows] = self._stepper.reset_rows(mask, rows, seeds)[rows]
+    def _reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list, own: bool) -> None:
+        """Reset the envs ``rows``, each alone (``MaskedResets.reset_rows``)."""
+        self.state[rows] = self._stepper.reset_rows(mask, rows, seeds, own)[rows]
         self.steps[rows] = 0
 
     def step(self, actions: np.ndarray) -> StepOutcome:
@@ -293,7 +358,8 @@ class LockstepEngine:
         actions = np.asarray(actions)
         if not self._open.all():
             closed = np.flatnonzero(~self._open)
-            self._reset_rows(~self._open, closed, [self.cfg.evaluation_seed] * len(closed))
+            seeds = [self.cfg.evaluation_seed] * len(closed)
+            self._reset_rows(~self._open, closed, seeds, own=False)
             self._open[closed] = True
         if self._values is not None:
             env_actions = self._values[actions]

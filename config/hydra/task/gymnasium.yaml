@@ -15,8 +15,8 @@ observation: null            # the tabular state: variable (index or name) -> {b
 reward_bounds: null          # [low, high] of one step's reward, low < high (declared: LS-Q and UCB-Q normalise by it)
 success: terminated          # a success: terminated (the environment's) or time_limit (the step limit reached without terminating)
 angle: null                  # the observation variable the episode metrics read as an angle (null: none)
-evaluation_seed: 0           # reset seed of every greedy evaluation episode (ours)
-vectorization: auto          # auto: the native vector env where it leaves resets to the loop, else sync; or sync, vector_entry_point
+evaluation_seed: 0           # reset seed of every greedy evaluation episode, a stream of its own (ours)
+vectorization: auto          # auto, sync: SyncVectorEnv, one env per trial; vector_entry_point: CartPole-v1's CartPoleVectorEnv by hand
 loop_window: 100             # steps the stagnant-loop detector looks back (ours)
 loop_max_period: 50          # longest loop period it looks for, in steps (ours)
 episode_steps: null          # step limit of an episode (null: the environment's max_episode_steps, its TimeLimit)
