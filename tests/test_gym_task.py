@@ -352,6 +352,32 @@ def test_rewards_outside_the_declared_bounds_are_refused_naming_the_key():
             engine.step(np.array([0]))
 
 
+def test_an_observation_not_finite_or_huge_is_refused_naming_the_trial():
+    from lsq.engine import MAX_ABS_STATE, SimulationDiverged
+
+    with LockstepEngine(cartpole(), 3) as engine:
+        engine.reset(np.array([1, 2, 3]))
+        step = engine._stepper.step
+
+        def returning(value, trial):
+            def stepped(actions):
+                observation, *rest = step(actions)
+                observation = np.array(observation, dtype=np.float64)
+                observation[trial] = value
+                return observation, *rest
+
+            return stepped
+
+        # many large values, each below the limit: their sum of squares is not, no error
+        engine._stepper.step = returning(0.9 * MAX_ABS_STATE, slice(None))
+        engine.step(np.zeros(3, dtype=np.int64))
+        for value in (np.nan, np.inf, 2 * MAX_ABS_STATE):
+            engine.reset(np.array([1, 2, 3]))
+            engine._stepper.step = returning(value, 1)
+            with pytest.raises(SimulationDiverged, match="in trial 1 at control step 1"):
+                engine.step(np.zeros(3, dtype=np.int64))
+
+
 # task=gymnasium as a researcher writes it: an id, the state, the reward bounds
 LINES = ["task=gymnasium", "agent=ls_q", "task.reward_bounds=[0.0,1.0]"]
 STATE = "task.observation={0: {bins: 3}, 2: {bins: 6}}"

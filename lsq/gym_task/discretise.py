@@ -67,20 +67,21 @@ class Discretiser:
         if len(self._edges):
             below = np.take(observation, self._edge_column, axis=1)
             np.less(below, self._edges, out=below)  # 1.0 where x < e
-            state = self._base - np.dot(below, self._edge_place)
+            count = np.dot(below, self._edge_place)
         else:
-            state = np.zeros(len(observation))
+            count = np.zeros(len(observation))
         for variable, place in self._searched:
             x = observation[:, variable["index"]]
-            state += place * np.searchsorted(variable["edges"], x, side="right")
+            count -= place * np.searchsorted(variable["edges"], x, side="right")
         if len(self._column):
             x = observation[:, self._column]
             bins = np.floor((x - self._low) * self._scale)
             np.clip(bins, 0, self._top, out=bins)
-            state += np.dot(bins, self._uniform_place)
+            count -= np.dot(bins, self._uniform_place)
+        # state = base - count
         if out is None:
-            return state.astype(np.int64)
-        np.copyto(out, state, casting="unsafe")
+            return (self._base - count).astype(np.int64)
+        np.subtract(self._base, count, out=out, casting="unsafe")
         return out
 
 

@@ -98,14 +98,14 @@ class GymDomain:
         of its env's stream), ``CONTINUE`` after (its next start from that stream).
 
         (A trial is known by its Generator, held here, so no other can take its id.)"""
-        seeds = np.empty(len(rngs), dtype=np.int64)
-        for k, rng in enumerate(rngs):
+        seeds = []
+        for rng in rngs:
             if self._seeded.get(id(rng)) is rng:
-                seeds[k] = CONTINUE
+                seeds.append(CONTINUE)
             else:
                 self._seeded[id(rng)] = rng
-                seeds[k] = rng.integers(SEED_RANGE)
-        return seeds
+                seeds.append(int(rng.integers(SEED_RANGE)))
+        return np.array(seeds, dtype=np.int64)
 
 
 def make_vector_env(cfg: GymTaskConfig, n_trials: int):
@@ -142,8 +142,7 @@ class MaskedResets:
         self.env = env
         n = env.num_envs
         self.streams: list = [None] * n  # each trial's own np_random, once seeded
-        # the env's np_random is an evaluation's; the trial's own is in ``streams``
-        self.lent = np.zeros(n, dtype=bool)
+        self.lent: set[int] = set()  # envs whose np_random is an evaluation's
 
     def reset_rows(
         self, mask: np.ndarray, rows: np.ndarray, seeds: list, own: bool = True
@@ -158,14 +157,14 @@ class MaskedResets:
             if seed is None:
                 if self.streams[row] is None:
                     raise ValueError(f"trial {row} has no stream yet: its first reset needs a seed")
-                if self.lent[row]:
+                if row in self.lent:
                     give_back.append(row)
         if give_back:
             streams = list(self.env.get_attr("np_random"))
             for row in give_back:
                 streams[row] = self.streams[row]
             self.env.set_attr("np_random", streams)
-            self.lent[give_back] = False
+            self.lent.difference_update(give_back)
         if len(rows) == len(mask):
             observation, _ = self.env.reset(seed=list(seeds))
         else:
@@ -178,10 +177,10 @@ class MaskedResets:
             streams = self.env.get_attr("np_random")
             for row in seeded:
                 self.streams[row] = streams[row]
-            self.lent[seeded] = False
+            self.lent.difference_update(seeded)
         elif seeded:
-            self.lent[seeded] = True
-        return np.asarray(observation)
+            self.lent.update(seeded)
+        return observation
 
     def step(self, actions):
         """Step every env (gymnasium's ``step``)."""
@@ -278,16 +277,20 @@ class LockstepEngine:
         else:
             self.n_actions = len(self._values)
         self.state = np.zeros((n_trials, *self.env.single_observation_space.shape))
-        self.terminated = np.zeros(n_trials, dtype=bool)
-        self.truncated = np.zeros(n_trials, dtype=bool)
-        self._open = np.zeros(n_trials, dtype=bool)  # reset and not ended since
+        self._flat_state = self.state.reshape(-1)  # a view
+        # Per trial: terminated, truncated (its last step's), at_target (outcome's) and
+        # ended (its episode ended, or it was never reset, and no reset since): the rows
+        # of one array, so that a reset clears them in one operation.
+        self._flags = np.zeros((4, n_trials), dtype=bool)
+        self.terminated, self.truncated, at_target, self._ended = self._flags
+        self._ended[...] = True
         self.steps = np.zeros(n_trials, dtype=np.int64)
         self.outcome = StepOutcome(
             states=np.zeros(n_trials, dtype=np.int64),
             rewards=np.zeros(n_trials),
             angle=np.zeros(n_trials),
             velocity=np.zeros(n_trials),
-            at_target=np.zeros(n_trials, dtype=bool),
+            at_target=at_target,
             terminal=self.terminated,  # the environment's terminated: one array
         )
 
@@ -321,7 +324,7 @@ class LockstepEngine:
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != (self.n_trials,):
             raise ValueError(f"mask has shape {mask.shape}, need ({self.n_trials},)")
-        rows = np.flatnonzero(mask)
+        rows = mask.nonzero()[0]
         if initial is None:
             self._reset_rows(mask, rows, [self.cfg.evaluation_seed] * len(rows), own=False)
         else:
@@ -335,17 +338,15 @@ class LockstepEngine:
                 elif seed < 0:
                     raise ValueError(f"initial {initial.tolist()}: seeds >= 0 or CONTINUE")
             self._reset_rows(mask, rows, seeds, own=True)
-        out = self.outcome
-        out.rewards[rows] = 0.0
-        out.at_target[rows] = False
-        self.terminated[rows] = False  # out.terminal
-        self.truncated[rows] = False
-        self._open[rows] = True
+        self.outcome.rewards[rows] = 0.0
+        self._flags[:, rows] = False  # terminated (out.terminal), truncated, at_target, ended
         self._observe()  # the other rows' states are unchanged: so are their values
 
     def _reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list, own: bool) -> None:
-        """Reset the envs ``rows``, each alone (``MaskedResets.reset_rows``)."""
-        self.state[rows] = self._stepper.reset_rows(mask, rows, seeds, own)[rows]
+        """Reset the envs ``rows``, each alone (``MaskedResets.reset_rows``).  (Every row of
+        the observation is copied: the others' are their last step's, already in
+        ``state``.)"""
+        np.copyto(self.state, self._stepper.reset_rows(mask, rows, seeds, own))
         self.steps[rows] = 0
 
     def step(self, actions: np.ndarray) -> StepOutcome:
@@ -356,11 +357,10 @@ class LockstepEngine:
         finished trials so, and ignores them) is first reset from the evaluation seed:
         gymnasium steps no ended episode."""
         actions = np.asarray(actions)
-        if not self._open.all():
-            closed = np.flatnonzero(~self._open)
+        if self._ended.any():
+            closed = self._ended.nonzero()[0]
             seeds = [self.cfg.evaluation_seed] * len(closed)
-            self._reset_rows(~self._open, closed, seeds, own=False)
-            self._open[closed] = True
+            self._reset_rows(self._ended.copy(), closed, seeds, own=False)
         if self._values is not None:
             env_actions = self._values[actions]
         elif self._start == 0 and actions.dtype == np.int64:
@@ -372,14 +372,15 @@ class LockstepEngine:
         self.steps += 1
         np.copyto(self.terminated, terminated)  # out.terminal
         np.copyto(self.truncated, truncated)
-        self._open &= ~(self.terminated | self.truncated)
+        np.logical_or(self.terminated, self.truncated, out=self._ended)
         out = self.outcome
         np.copyto(out.rewards, reward)
         self._check()
         if self.cfg.success == "terminated":
             np.copyto(out.at_target, self.terminated)
-        else:
-            np.copyto(out.at_target, ~self.terminated & (self.steps >= self.cfg.episode_steps))
+        else:  # the step limit reached and not terminated (on booleans a > b: a and not b)
+            np.greater_equal(self.steps, self.cfg.episode_steps, out=out.at_target)
+            np.greater(out.at_target, self.terminated, out=out.at_target)
         self._observe()
         return out
 
@@ -392,9 +393,14 @@ class LockstepEngine:
 
     def _check(self) -> None:
         """Refuse an observation that is not finite (or huge), and a reward outside the
-        declared bounds (the agents' normalisation would be wrong).  (One reduction each
-        while all is well: a NaN fails the comparison too.)"""
-        if not np.abs(self.state).max() < MAX_ABS_STATE:
+        declared bounds (the agents' normalisation would be wrong).  While all is well
+        this is three reductions: the observations' sum of squares below MAX_ABS_STATE**2
+        (then every one is below MAX_ABS_STATE; NaN, infinity and overflow fail it, and
+        a failure is looked at value by value), the rewards' least and greatest."""
+        flat = self._flat_state
+        if not np.dot(flat, flat) < MAX_ABS_STATE**2 and not (
+            np.abs(self.state).max() < MAX_ABS_STATE
+        ):
             ok = np.isfinite(self.state).all(axis=1)
             ok &= np.abs(self.state).max(axis=1) < MAX_ABS_STATE
             trial = int(np.flatnonzero(~ok)[0])
