@@ -133,6 +133,13 @@ def test_gymnasium_benchmark_reports_its_ratios_side_by_side(tmp_path):
     assert result["engine_over_vector_env"] == (
         result["engine_us_per_trial_step"] / result["vector_env_us_per_trial_step"]
     )
+    # the engine's own vector env doing only what the engine asks of it, beside
+    assert result["engine_over_masked_resets"] == (
+        result["engine_us_per_trial_step"] / result["masked_resets_us_per_trial_step"]
+    )
+    assert result["masked_resets_over_vector_env"] == (
+        result["masked_resets_us_per_trial_step"] / result["vector_env_us_per_trial_step"]
+    )
     # CartPole-v1's engine drives SyncVectorEnv: its native vector env is reported beside
     assert result["vectorization_mode"] == "sync"
     assert result["engine_over_native"] == (
