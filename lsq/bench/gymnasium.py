@@ -9,8 +9,9 @@ drawn before either is timed) and are timed over ``--steps`` vector steps:
 (a) engine: ``lsq.gym_task.engine.LockstepEngine.step`` as the learning loop steps it:
     the outcome each step (reward, flags, the checks, the discretised state, the
     metrics' angle), and each trial whose episode ended (``terminal``, or the step
-    limit) reset on its own by ``reset_trials`` from a start drawn from its INITIAL
-    stream (``GymDomain.draw_initial``), the loop's reset;
+    limit: the loop's test, a few array operations, is timed too) reset on its own by
+    ``reset_trials`` with what ``GymDomain.draw_initial`` gives (``CONTINUE``: the next
+    start from the trial's own stream), the loop's reset;
 (b) vector env: ``gymnasium.make_vec(task.id, trials, vectorization_mode=...)`` of the
     kind the engine drives (``sync``: SyncVectorEnv, for CartPole-v1), as a user gets it
     (gymnasium's defaults: its own ``NEXT_STEP`` autoreset, unseeded after the first
@@ -26,16 +27,18 @@ drawn before either is timed) and are timed over ``--steps`` vector steps:
     the engine asks of gymnasium, so (a) / (c) (``engine_over_masked_resets``) is the
     engine's own share and (c) / (b) what the library charges for resets the loop
     decides (``masked_resets_over_vector_env``);
+(c') seeded resets: (c) with each reset seeded, a fresh draw from the trial's INITIAL
+    stream (``reset(seed=[...], options={"reset_mask": ended})``): a seed per episode,
+    the design the engine does not take (``seeded_resets_over_vector_env``);
 (d) native: where the engine does not drive the environment's native vector env
     (``vector_entry_point``: CartPole-v1's ``CartPoleVectorEnv``, numpy over all envs
     at once), that one stepped as (b) (``native_us_per_trial_step``,
     ``engine_over_native``): not what the engine could drive (docs/gymnasium.md).
 
-With ``--repeats`` k the sides run in turn
-k times (a, b, c, d, a, b, ...); each cost is CPU time (``time.process_time``: a shared
-machine's other processes disturb it less than wall time), reported as the least and the
-median of its k, and the ratios are of the least (another process's burst only slows a
-measurement).
+With ``--repeats`` k the sides run in turn k times (a, b, c, c', d, a, b, ...); each
+cost is CPU time (``time.process_time``: a shared machine's other processes disturb it
+less than wall time), reported as the least and the median of its k, and the ratios are
+of the least (another process's burst only slows a measurement).
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ import gymnasium
 import numpy as np
 
 from lsq.config import compose, to_trial
-from lsq.gym_task.engine import LockstepEngine
+from lsq.gym_task.engine import SEED_RANGE, LockstepEngine
 from lsq.seeding import INITIAL, stream, trial_seeds
 
 TARGET = 1.3  # engine_over_vector_env, the issue's target
@@ -85,6 +88,7 @@ def measure(args: argparse.Namespace) -> dict:
     sides["vector_env"] = lambda: vector_env_run(task, mode, actions, args.seed)
     if mode == "sync":
         sides["masked_resets"] = lambda: masked_resets_run(task, actions, args.seed)
+        sides["seeded_resets"] = lambda: masked_resets_run(task, actions, args.seed, True)
     if native:
         sides["native"] = lambda: vector_env_run(task, "vector_entry_point", actions, args.seed)
     costs: dict[str, list[float]] = {name: [] for name in sides}
@@ -107,6 +111,7 @@ def measure(args: argparse.Namespace) -> dict:
     if "masked_resets" in least:
         result["engine_over_masked_resets"] = least["engine"] / least["masked_resets"]
         result["masked_resets_over_vector_env"] = least["masked_resets"] / least["vector_env"]
+        result["seeded_resets_over_vector_env"] = least["seeded_resets"] / least["vector_env"]
     if native:
         result["engine_over_native"] = least["engine"] / least["native"]
     return {
@@ -178,17 +183,21 @@ def vector_env_run(task, mode: str, actions: np.ndarray, seed: int) -> tuple[flo
     return seconds, 0
 
 
-def masked_resets_run(task, actions: np.ndarray, seed: int) -> tuple[float, int]:
+def masked_resets_run(
+    task, actions: np.ndarray, seed: int, seeded: bool = False
+) -> tuple[float, int]:
     """Step the engine's own vector env (SyncVectorEnv, autoreset DISABLED, copy=False)
     with ``actions``, each env whose episode ended reset by gymnasium's masked reset
-    (unseeded) and nothing else; return its CPU seconds (and 0)."""
+    (unseeded, or if ``seeded`` from a fresh draw of its trial's INITIAL stream) and
+    nothing else; return its CPU seconds (and 0)."""
     from gymnasium.vector import AutoresetMode
 
     options = {"autoreset_mode": AutoresetMode.DISABLED, "copy": False}
     n = actions.shape[1]
+    starts = [stream(seq, INITIAL) for seq in trial_seeds(seed, 0, n)]
     env = gymnasium.make_vec(task.id, n, vectorization_mode="sync", vector_kwargs=options)
     try:
-        env.reset(seed=[seed + i for i in range(n)])
+        env.reset(seed=[int(rng.integers(SEED_RANGE)) for rng in starts])
         if task.action_values is None:
             env_actions = actions + int(env.single_action_space.start)
         else:
@@ -198,7 +207,11 @@ def masked_resets_run(task, actions: np.ndarray, seed: int) -> tuple[float, int]
             _, _, terminated, truncated, _ = env.step(row)
             ended = terminated | truncated
             if ended.any():
-                env.reset(options={"reset_mask": ended})
+                seeds = [None] * n
+                if seeded:
+                    for i in ended.nonzero()[0].tolist():
+                        seeds[i] = int(starts[i].integers(SEED_RANGE))
+                env.reset(seed=seeds, options={"reset_mask": ended})
         seconds = time.process_time() - start
     finally:
         env.close()
