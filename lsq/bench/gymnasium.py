@@ -62,9 +62,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the benchmark's options to ``parser``."""
     parser.add_argument("--task", default="gym_cartpole", help="a task=gymnasium config")
     parser.add_argument("--trials", type=int, default=50, help="chunk size (trials)")
-    parser.add_argument("--steps", type=int, default=2000, help="vector steps timed")
+    parser.add_argument("--steps", type=int, default=500, help="vector steps timed")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--repeats", type=int, default=7, help="interleaved runs of each side")
+    parser.add_argument("--repeats", type=int, default=21, help="interleaved runs of each side")
 
 
 def task_config(name: str):

@@ -13,6 +13,7 @@ the m variables, the first the most significant::
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 
 import numpy as np
 
@@ -57,6 +58,32 @@ class Discretiser:
         self._scale = np.array([v["bins"] / (v["high"] - v["low"]) for v, _ in uniform])
         self._top = np.array([v["bins"] - 1 for v, _ in uniform], dtype=np.float64)
         self._uniform_place = np.array([p for _, p in uniform], dtype=np.float64)
+        # for ``few``, per variable: index, place, edges (floats) or None, low, scale, n - 1
+        self._scalar_plan = [
+            (v["index"], p, [float(e) for e in v["edges"]], 0.0, 0.0, 0)
+            if "edges" in v
+            else (v["index"], p, None, v["low"], v["bins"] / (v["high"] - v["low"]), v["bins"] - 1)
+            for v, p in planned
+        ]
+
+    def few(self, observations: list[list[float]]) -> list[int]:
+        """Return the state index of each of a few observations (lists of floats), by
+        ``bisect`` and float arithmetic, no array operation (cheaper for a handful:
+        the engine's resets): ``bin_of``'s bins bit for bit (the same comparisons, the
+        same float64 floor), a NaN of a uniform variable aside (numpy's cast of it is
+        undefined; bin 0 here)."""
+        plan = self._scalar_plan
+        states = []
+        for x in observations:
+            state = 0
+            for index, place, edges, low, scale, top in plan:
+                if edges is not None:
+                    state += place * bisect_right(edges, x[index])
+                else:
+                    u = (x[index] - low) * scale
+                    state += place * (0 if not u >= 0.0 else top if u >= top else int(u))
+            states.append(state)
+        return states
 
     def __call__(self, observation: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Return the state index of each row of ``observation`` [n, dim] (or of one

@@ -64,6 +64,7 @@ from lsq.validation import ConfigError
 
 SEED_RANGE = 2**63  # reset seeds drawn from [0, 2^63): any int gymnasium's np_random takes
 CONTINUE = -1  # a reset "seed": the trial's next start from its own stream (reset())
+FEW = 8  # a reset of at most this many trials discretises them one by one
 
 
 class GymDomain:
@@ -340,7 +341,7 @@ class LockstepEngine:
             self._reset_rows(mask, rows, seeds, own=True)
         self.outcome.rewards[rows] = 0.0
         self._flags[:, rows] = False  # terminated (out.terminal), truncated, at_target, ended
-        self._observe()  # the other rows' states are unchanged: so are their values
+        self._observe(rows)
 
     def _reset_rows(self, mask: np.ndarray, rows: np.ndarray, seeds: list, own: bool) -> None:
         """Reset the envs ``rows``, each alone (``MaskedResets.reset_rows``).  (Every row of
@@ -384,12 +385,19 @@ class LockstepEngine:
         self._observe()
         return out
 
-    def _observe(self) -> None:
-        """Fill the discrete state and the metrics' angle of every trial from ``state``."""
+    def _observe(self, rows: np.ndarray | None = None) -> None:
+        """Fill the discrete state and the metrics' angle of ``rows`` (None: every trial)
+        from ``state``; a few rows (a reset's) without array operations per variable."""
         out = self.outcome
-        self.domain.discretise(self.state, out=out.states)
+        if rows is None or len(rows) > FEW:
+            self.domain.discretise(self.state, out=out.states)
+            if self.cfg.angle_index is not None:
+                np.copyto(out.angle, self.state[:, self.cfg.angle_index])
+            return
+        values = self.state[rows]
+        out.states[rows] = self.domain.discretise.few(values.tolist())
         if self.cfg.angle_index is not None:
-            np.copyto(out.angle, self.state[:, self.cfg.angle_index])
+            out.angle[rows] = values[:, self.cfg.angle_index]
 
     def _check(self) -> None:
         """Refuse an observation that is not finite (or huge), and a reward outside the
