@@ -148,16 +148,13 @@ def engine_run(task, seed: int, actions: np.ndarray) -> tuple[float, int]:
     with LockstepEngine(task, n) as engine:
         domain, limit = engine.domain, task.episode_steps
         engine.reset(domain.draw_initial(starts))
-        t = np.zeros(n, dtype=np.int64)
         start = time.process_time()
         for row in actions:
             outcome = engine.step(row)
-            t += 1
-            ended = outcome.terminal | (t == limit)
+            ended = outcome.terminal | (engine.steps == limit)  # steps: since the reset
             if ended.any():
-                rows = np.flatnonzero(ended)
+                rows = ended.nonzero()[0]
                 engine.reset_trials(ended, domain.draw_initial([starts[i] for i in rows]))
-                t[rows] = 0
                 resets += len(rows)
         seconds = time.process_time() - start
     return seconds, resets
