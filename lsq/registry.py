@@ -34,6 +34,7 @@ PACKAGES = [
     "lsq.cartpole",
     "lsq.acrobot_v1",
     "lsq.gym_task",
+    "lsq.dm_suite",
 ]
 
 # Per-trial summaries (``lsq.stats.SUMMARIES``, by name) that tasks share.

@@ -201,7 +201,11 @@ def test_the_graph_sees_the_studies_and_their_imports(graph):
     assert "lsq.studies.common" in graph["lsq.studies.swing_search"]
     assert place("lsq.metrics")[1] == "lsq.metrics"
     assert place("lsq.metrics")[0] == 0
-    assert {"lsq.acrobot_v1", "lsq.cartpole"} <= set(LAYERS[1][2])
+    assert {"lsq.acrobot_v1", "lsq.cartpole", "lsq.gym_task", "lsq.dm_suite"} <= set(LAYERS[1][2])
+    # the generic suite task imports only the low-level modules (and itself)
+    assert {m.split(".")[1] for m in graph["lsq.dm_suite.engine"]} <= {
+        "engine", "metrics", "validation", "dm_suite",
+    }  # fmt: skip
 
 
 # -- the checker, on small graphs with planted faults --------------------------------------

@@ -235,10 +235,11 @@ def test_the_declarations_give_the_tables_the_pipeline_had():
         "cartpole": "lsq.cartpole.engine",
         "acrobot_v1": "lsq.acrobot_v1.engine",
         "gymnasium": "lsq.gym_task.engine",
+        "dm_suite": "lsq.dm_suite.engine",
     }
     assert config.SCHEMA_MODULES == (
         "lsq.bandits.config", "lsq.swing.config", "lsq.acrobot.config", "lsq.cartpole.config",
-        "lsq.acrobot_v1.config", "lsq.gym_task.config", "lsq.td.config",
+        "lsq.acrobot_v1.config", "lsq.gym_task.config", "lsq.dm_suite.config", "lsq.td.config",
     )  # fmt: skip
     assert config.AGENT_FAMILIES["bandit"] == "lsq.bandits.config"
     assert trial.SIMULATORS["bandit"] == "lsq.bandits.simulate"
