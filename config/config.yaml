@@ -663,6 +663,29 @@ experiments:
       # 20 trials x 100 episodes, stacked: one job (docs/gymnasium.md gives its cost)
       paper: {trials: 20, chunk: 20, trial: [task.episodes=100], stack: true}
 
+  dm_pendulum:
+    description: >-
+      Any dm_control suite task by config (task=dm_suite), worked on the suite's pendulum
+      swingup as installed (20-s episodes of 0.02-s steps from a random angle, a torque
+      too weak to lift the pole directly, reward 1 within 8 degrees of upright and 0
+      elsewhere) on a declared grid of its observations; the main experiment's agents at
+      their defaults; success is the suite's reward of 1 (docs/dm_suite.md).  No claim
+      reads it.
+    analysis: dm_suite
+    seed: 20130701
+    target: ls_q
+    trial: [task=dm_pendulum, task.greedy_evaluations=2]
+    conditions:
+      q_egreedy: [agent=q_egreedy]
+      q_softmax: [agent=q_softmax]
+      ls_q: [agent=ls_q]
+      ucb_q: [agent=ucb_q]
+    scales:
+      smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=100], stack: true}
+      quick: {trials: 2, chunk: 2, trial: [task.episodes=3], stack: true}
+      # 20 trials x 50 episodes of 1000 steps, stacked: one job (docs/dm_suite.md gives its cost)
+      paper: {trials: 20, chunk: 20, trial: [task.episodes=50], stack: true}
+
 # The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
 # report computes each verdict from these experiments' statistics.  A claim with
 # `family: <claim>` is that claim on another task (the same judge; `task` names the task);
