@@ -69,6 +69,7 @@ bench: $(STAMP)  ## speed benchmarks, side by side, written to results/bench/
 	$(BIN)/python -m lsq.bench acrobot --json results/bench/acrobot.json
 	$(BIN)/python -m lsq.bench cartpole --json results/bench/cartpole.json
 	$(BIN)/python -m lsq.bench acrobot_v1 --json results/bench/acrobot_v1.json
+	$(BIN)/python -m lsq.bench dm_suite --json results/bench/dm_suite.json
 	$(BIN)/python -m lsq.bench stacking --task giant_swing --json results/bench/stacking_giant_swing.json
 	$(BIN)/python -m lsq.bench stacking --task cartpole --json results/bench/stacking_cartpole.json
 

@@ -16,6 +16,7 @@ BENCHMARKS = {
     "acrobot": ("lsq.bench.acrobot", "dm_control acrobot simulation speed"),
     "cartpole": ("lsq.bench.cartpole", "dm_control cartpole swing-up simulation speed"),
     "acrobot_v1": ("lsq.bench.acrobot_v1", "Acrobot-v1 engine against gymnasium's env.step"),
+    "dm_suite": ("lsq.bench.dm_suite", "task=dm_suite against the suite's env.step, side by side"),
     "stacking": ("lsq.bench.stacking", "conditions of other options: separate against stacked"),
 }
 
