@@ -9,9 +9,10 @@ actions drawn beforehand, the trials reset from their own seeds (its observation
 discretisation, target flags and checks included); (b) suite: one ``suite.load(domain,
 task, task_kwargs={"random": seed})`` environment per trial, each reset and stepped alone
 through the same actions (their declared values), nothing read from its ``TimeStep``s:
-the floor the engine adds to.  With ``--repeats`` k both run k times in turn and each cost
-is the fastest of its k (a shared machine's bursts only slow a measurement).  Target:
-engine_over_suite <= 1.3.
+the floor the engine adds to.  The two run in turn, ``--block`` control steps at a time
+(default 50), so that a shared machine's load falls on both alike; with ``--repeats`` k
+the whole run is made k times and each cost is the fastest of its k (bursts only slow a
+measurement).  Target: engine_over_suite <= 1.3.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, default=1000, help="control steps per trial")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=3, help="take the fastest of these")
+    parser.add_argument(
+        "--block", type=int, default=50, help="control steps of each in turn (interleaved)"
+    )
 
 
 def task_config():
@@ -52,24 +56,29 @@ def measure(args: argparse.Namespace) -> dict:
     values = [np.array(v) for v in cfg.action_values]
     engine = LockstepEngine(cfg, n)
     envs = [load(cfg, int(seed)) for seed in seeds]
+    block = max(1, min(args.block, steps))
     engine_runs, suite_runs = [], []
     with engine:
         for _ in range(max(1, args.repeats)):
             engine.reset(seeds)
-            start = time.perf_counter()
-            for t in range(steps):
-                engine.step(actions[t])
-            engine_runs.append((time.perf_counter() - start) * 1e6 / (n * steps))
-
             for env, seed in zip(envs, seeds, strict=True):
                 env.task.random.seed(int(seed))
                 env.reset()
-            start = time.perf_counter()
-            for i, env in enumerate(envs):
-                step = env.step
-                for t in range(steps):
-                    step(values[actions[t, i]])
-            suite_runs.append((time.perf_counter() - start) * 1e6 / (n * steps))
+            engine_s = suite_s = 0.0
+            for first in range(0, steps, block):  # the two in turn, block by block
+                last = min(first + block, steps)
+                start = time.perf_counter()
+                for t in range(first, last):
+                    engine.step(actions[t])
+                engine_s += time.perf_counter() - start
+                start = time.perf_counter()
+                for i, env in enumerate(envs):
+                    step = env.step
+                    for t in range(first, last):
+                        step(values[actions[t, i]])
+                suite_s += time.perf_counter() - start
+            engine_runs.append(engine_s * 1e6 / (n * steps))
+            suite_runs.append(suite_s * 1e6 / (n * steps))
     for env in envs:
         env.close()
     engine_us, suite_us = min(engine_runs), min(suite_runs)
@@ -81,6 +90,7 @@ def measure(args: argparse.Namespace) -> dict:
         "chunk_size": n,
         "control_steps": steps,
         "repeats": len(engine_runs),
+        "block": block,
         "dm_control_version": version("dm-control"),
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }

@@ -32,16 +32,24 @@ class Discretiser:
         self.scale = counts / (np.array([c["high"] for c in components]) - self.low)
         self.top = counts - 1
         places = [math.prod(int(n) for n in counts[j + 1 :]) for j in range(len(counts))]
-        self.place = np.array(places, dtype=np.int64)
+        # float: the bins are whole numbers and every state below 2^53, so the product is exact
+        self.place = np.array(places, dtype=float)
 
-    def __call__(self, values: np.ndarray) -> np.ndarray:
-        """Return the state index (int64) of each row of ``values`` [n, m] (or of one row)."""
+    def __call__(self, values: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Return the state index (int64) of each row of ``values`` [n, m] (or of one
+        row), written into ``out`` (int64 [n]) if given."""
         values = np.asarray(values, dtype=np.float64)
         if values.ndim == 1:
             return self(values[None, :])[0]
-        index = np.floor((values - self.low) * self.scale)
+        index = values - self.low
+        index *= self.scale
+        np.floor(index, out=index)
         np.clip(index, 0, self.top, out=index)
-        return index.astype(np.int64) @ self.place
+        states = index @ self.place
+        if out is None:
+            return states.astype(np.int64)
+        out[...] = states
+        return out
 
 
 def bin_of(component: dict, x) -> np.ndarray:

@@ -211,12 +211,14 @@ class LockstepEngine:
         self._check_values(slice(None))
         self._check_rewards()
         np.greater_equal(rewards, self.cfg.success_reward, out=out.at_target)
-        out.states[...] = self.domain.discretise(values)
+        self.domain.discretise(values, out=out.states)
         return out
 
     def _check_values(self, rows) -> None:
         """Refuse an observed component that is not finite (or huge)."""
         values = self.values[rows]
+        if np.abs(values).max() < MAX_ABS_STATE:  # False for NaN too
+            return
         ok = np.isfinite(values).all(axis=1) & (np.abs(values).max(axis=1) < MAX_ABS_STATE)
         if not ok.all():
             k = int(np.flatnonzero(~ok)[0])
@@ -229,7 +231,9 @@ class LockstepEngine:
         """Refuse a reward outside the declared bounds (the agents' normalisation would be
         wrong)."""
         rewards = self.outcome.rewards
-        outside = (rewards < self.cfg.reward_low) | (rewards > self.cfg.reward_high)
+        if rewards.min() >= self.cfg.reward_low and rewards.max() <= self.cfg.reward_high:
+            return
+        outside = ~((rewards >= self.cfg.reward_low) & (rewards <= self.cfg.reward_high))
         if outside.any():
             trial = int(np.flatnonzero(outside)[0])
             raise ConfigError(
