@@ -118,9 +118,13 @@ def test_acrobot_v1_benchmark_reports_its_ratio_side_by_side(tmp_path):
 
 def test_dm_suite_benchmark_reports_its_ratio_side_by_side(tmp_path):
     result = run_bench(tmp_path, "dm_suite", "--trials", "2", "--steps", "20", "--repeats", "2")
-    assert result["engine_over_suite"] == (
-        result["engine_us_per_trial_step"] / result["suite_us_per_trial_step"]
-    )
+    for ratio, bottom in {
+        "engine_over_suite": "suite",
+        "engine_over_suite_in_turn": "suite_in_turn",
+    }.items():
+        assert result[ratio] == (
+            result["engine_us_per_trial_step"] / result[f"{bottom}_us_per_trial_step"]
+        )
     assert (result["chunk_size"], result["control_steps"], result["repeats"]) == (2, 20, 2)
     assert result["task"] == "pendulum swingup"
 

@@ -268,8 +268,9 @@ def observation_component(where: str, entry: dict, shapes: dict) -> dict:
     return {
         "name": component_name(key, None if index is None else flat),
         "key": key,
-        # the entry of the key's array (() for a scalar observation)
+        # the entry of the key's array (() for a scalar observation), and its flat index
         "index": tuple(int(i) for i in np.unravel_index(flat, shapes[key])),
+        "flat": flat,
         "bins": int(bins),
         "low": low,
         "high": high,

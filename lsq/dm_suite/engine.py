@@ -113,6 +113,7 @@ class LockstepEngine:
         # one array per discrete action, handed to env.step as it is
         self._actions = [np.array(v) for v in cfg.action_values]
         self._reads = [(c["key"], c["index"]) for c in cfg.components]
+        self._flat_reads = [(c["key"], c["flat"]) for c in cfg.components]
         self.values = np.zeros((n_trials, len(self._reads)))
         self.last = np.zeros(n_trials, dtype=bool)
         self._open = np.zeros(n_trials, dtype=bool)  # reset and not ended since
@@ -191,19 +192,23 @@ class LockstepEngine:
         if not self._open.all():
             closed = np.flatnonzero(~self._open)
             self._reset_rows(closed, [self.cfg.evaluation_seed] * len(closed))
-        out, values, last, reads = self.outcome, self.values, self.last, self._reads
+        out, values, last, reads = self.outcome, self.values, self.last, self._flat_reads
         rewards = out.rewards
         chosen = [self._actions[a] for a in np.asarray(actions).tolist()]
+        # what each step returns, gathered in lists and written once (the hot loop)
+        reward_list, last_list, read = [], [], []
         for i, (env, action) in enumerate(zip(self.envs, chosen, strict=True)):
             try:
                 timestep = env.step(action)
             except PhysicsError as error:
                 raise SimulationDiverged(i, int(self.steps[i]) + 1, f"({error})") from None
-            rewards[i] = timestep.reward
-            last[i] = timestep.step_type is LAST
+            reward_list.append(timestep.reward)
+            last_list.append(timestep.step_type is LAST)
             observation = timestep.observation
-            for j, (key, index) in enumerate(reads):
-                values[i, j] = observation[key][index]
+            read += [observation[key].item(flat) for key, flat in reads]
+        rewards[...] = reward_list
+        last[...] = last_list
+        values.flat[...] = read
         self.steps += 1
         self._open &= ~last
         if out.terminal is not None:
