@@ -17,7 +17,10 @@ observation:
   - {key: orientation, index: 1, bins: 8, low: -1.0, high: 1.0}  # sin: the side it leans to
   - {key: velocity, bins: 6, low: -9.0, high: 9.0}  # rad/s: a fall from upright reaches sqrt(4 g / l) = 8.9
 reward_bounds: [0.0, 1.0]    # the suite's sparse reward: 0 or 1
-success_reward: 1.0          # success: the suite's reward of 1, the pole within 8 degrees of upright
+success_reward: 1.0          # at the target: the suite's reward of 1, the pole within 8 degrees of upright
+# success: held there for 1 s (swung up and balanced); a start near upright falls out of
+# it within half a second under random torques (docs/dm_suite.md)
+success_steps: 50
 # the stagnant-loop detector: 4 s and 2 s (the hanging pole's small swings take 1.4 s)
 loop_window: 200
 loop_max_period: 100
