@@ -116,6 +116,22 @@ def test_a_stacked_scale_runs_the_untuned_and_the_tuned_conditions_in_one_job_ea
     assert (table.groupby("condition").trial.nunique() == size).all()
 
 
+def test_the_suite_task_by_config_runs_through_the_smoke_dag(smoke_run):
+    """task=dm_suite's worked example, experiment dm_pendulum (docs/dm_suite.md): its
+    conditions simulated on the suite's pendulum, its analysis's figures drawn, its
+    section in the report."""
+    config = yaml.safe_load((smoke_run / "config" / "config.yaml").read_text())
+    spec = config["experiments"]["dm_pendulum"]
+    table = pd.read_parquet(smoke_run / "results/tables/dm_pendulum.parquet")
+    assert sorted(table.condition.unique()) == sorted(spec["conditions"])
+    assert (table.groupby("condition").trial.nunique() == spec["scales"]["smoke"]["trials"]).all()
+    assert "steps" not in table and table["greedy_success"].notna().any()
+    for figure in ("learning_curve", "first_success", "stagnant_loops"):
+        assert (smoke_run / f"results/figures/dm_pendulum/{figure}.png").is_file()
+    html = (smoke_run / "paper/build/report.html").read_text()
+    assert 'id="exp-dm_pendulum"' in html and 'id="fig-dm_pendulum-learning_curve"' in html
+
+
 def test_report_counts_every_tasks_specifications_by_cause(smoke_run):
     for study in ("swing_robustness", "acrobot_v1_robustness", "cartpole_robustness"):
         rows = pd.read_csv(smoke_run / f"results/stats/{study}/robustness.csv")
