@@ -54,7 +54,7 @@ class DmSuiteTaskConfig(EpisodeProtocol):
     # can set the whole list.)
     observation: Any = None
     # The bounds [low, high] of one step's reward (LS-Q and UCB-Q normalise Q by them):
-    # the suite's rewards lie in [0, 1].
+    # the suite's tolerance rewards lie in [0, 1] (lqr's, 1 - cost, has no lower bound).
     reward_bounds: list[float] = field(default_factory=lambda: [0.0, 1.0])
     # A step is at the target when its reward is at least this (the suite's rewards are
     # 1 inside a task's goal: a sparse task's only non-zero value); a success is

@@ -13,7 +13,7 @@ domain: pendulum             # dm_control.suite.load(domain, task): any of suite
 task: swingup
 actions: null                # discrete values of the action spec: numbers (a one-dimensional spec) or lists of its shape, inside its bounds
 observation: null            # the tabular state: a list of {key, index, bins, low, high}: the suite's observation key, its entry (flat index; omitted for a one-entry observation), bins uniform bins of [low, high] (declared: the suite's observations have no bounds)
-reward_bounds: [0.0, 1.0]    # [low, high] of one step's reward, low < high (LS-Q and UCB-Q normalise by it; the suite's rewards lie in [0, 1])
+reward_bounds: [0.0, 1.0]    # [low, high] of one step's reward, low < high (LS-Q and UCB-Q normalise by it; the suite's tolerance rewards lie in [0, 1], lqr's 1 - cost below)
 success_reward: 1.0          # a step is at the target when its reward is at least this (the suite's reward is 1 inside a task's goal)
 success_steps: 1             # a success: this many such steps in a row (ours)
 evaluation_seed: 0           # reset seed of every greedy evaluation episode (ours)
