@@ -14,8 +14,9 @@ row means (reward, discretisation, the angle the metrics read).  ``lsq.swing.eng
 ``lsq.cartpole.engine`` (dm_control's cartpole swing-up) are the MuJoCo domains; each
 keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own that builds its domain
 and hands it here.  Gymnasium's Acrobot-v1 (``lsq.acrobot_v1.engine``) has no MuJoCo
-model: its own numpy engine keeps the same contract (and ``StepOutcome``), as does
-``lsq.gym_task.engine``, any gymnasium environment through gymnasium's vector API.
+model: its own numpy engine keeps the same contract (and ``StepOutcome``), as do
+``lsq.gym_task.engine``, any gymnasium environment through gymnasium's vector API, and
+``lsq.dm_suite.engine``, any dm_control suite task on the suite's own environments.
 
 Episodes that end: ``reset_trials(mask, initial)`` puts some trials at their start and
 leaves the others running (each trial's clock, and the divergence check's expected time,
