@@ -16,8 +16,9 @@ keeps a ``LockstepEngine(cfg, n_trials, threads=...)`` of its own, a ``DomainEng
 naming its domain class, that builds its domain and hands it here (what the dm_control
 suite's domains share is ``lsq.tabular.SuiteDomain``).  Gymnasium's Acrobot-v1
 (``lsq.acrobot_v1.engine``) has no MuJoCo model: its own numpy engine keeps the same
-contract (and ``StepOutcome``), as does ``lsq.gym_task.engine``, any gymnasium
-environment through gymnasium's vector API.
+contract (and ``StepOutcome``), as do ``lsq.gym_task.engine``, any gymnasium environment
+through gymnasium's vector API, and ``lsq.dm_suite.engine``, any dm_control suite task
+on the suite's own environments.
 
 Episodes that end: ``reset_trials(mask, initial)`` puts some trials at their start and
 leaves the others running (each trial's clock, and the divergence check's expected time,

@@ -37,6 +37,7 @@ PACKAGES = [
     "lsq.cartpole",
     "lsq.acrobot_v1",
     "lsq.gym_task",
+    "lsq.dm_suite",
 ]
 
 # Per-trial summaries (``lsq.analysis.stats.SUMMARIES``, by name) that tasks share.

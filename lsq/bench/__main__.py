@@ -20,6 +20,7 @@ BENCHMARKS = {
         "lsq.bench.gymnasium",
         "task=gymnasium's engine against gymnasium's own vector env stepped alone",
     ),
+    "dm_suite": ("lsq.bench.dm_suite", "task=dm_suite against the suite's env.step, side by side"),
     "stacking": ("lsq.bench.stacking", "conditions of other options: separate against stacked"),
 }
 
