@@ -78,3 +78,16 @@ def check_episode_protocol(task) -> None:
     check_range("task.episodes", task.episodes, 1, None)
     check_range("task.random_episodes", task.random_episodes, 0, task.episodes)
     check_range("task.greedy_evaluations", task.greedy_evaluations, 0, task.episodes)
+
+
+def check_reward_bounds(bounds) -> tuple[float, float]:
+    """Return the declared reward bounds (low, high) of a task configured by the user
+    (``task=gymnasium``, ``task=dm_suite``): two finite numbers, low < high."""
+    if bounds is None or len(bounds) != 2:
+        raise ConfigError(
+            f"task.reward_bounds={bounds!r}: declare [low, high] of one step's reward"
+        )
+    low, high = (float(b) for b in bounds)
+    if not (math.isfinite(low) and math.isfinite(high)) or low >= high:
+        raise ConfigError(f"task.reward_bounds={list(bounds)!r}: need finite low < high")
+    return low, high

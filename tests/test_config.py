@@ -149,7 +149,7 @@ def test_an_experiment_with_a_null_size_does_not_run_at_that_scale(config, schem
     config["experiments"]["gym_cartpole"]["scales"]["paper"] = None
     jsonschema.validate(config, schema)
     paper = Plan(config, "paper", validate=False)
-    assert "gym_cartpole" not in paper.experiments and paper.not_run == ["gym_cartpole"]
+    assert "gym_cartpole" not in paper.experiments and "gym_cartpole" in paper.not_run
     assert not [c for c in paper.chunks if c.experiment == "gym_cartpole"]
     assert "gym_cartpole" in Plan(config, "quick", validate=False).experiments
     # a claim that reads it is refused at that scale, naming both

@@ -20,10 +20,7 @@ from typing import Any
 import numpy as np
 
 from lsq.protocol import LoopDetectorProtocol
-from lsq.validation import (
-    ConfigError,
-    check_range,
-)
+from lsq.validation import ConfigError, check_range, check_reward_bounds
 
 MAX_BINS = 360  # per observation component (a bound on the table, not a physical one)
 MAX_STATES = 10_000_000  # the table's rows (Q is [trials, states, actions] in memory)
@@ -277,18 +274,6 @@ def observation_component(where: str, entry: dict, shapes: dict) -> dict:
 def observations_text(shapes: dict) -> str:
     """Return the task's observations as ``key (entries)`` for a message."""
     return ", ".join(f"{key} ({math.prod(shape)})" for key, shape in shapes.items())
-
-
-def check_reward_bounds(bounds) -> tuple[float, float]:
-    """Return the declared reward bounds (low, high): two finite numbers, low < high."""
-    if bounds is None or len(bounds) != 2:
-        raise ConfigError(
-            f"task.reward_bounds={bounds!r}: declare [low, high] of one step's reward"
-        )
-    low, high = (float(b) for b in bounds)
-    if not (math.isfinite(low) and math.isfinite(high)) or low >= high:
-        raise ConfigError(f"task.reward_bounds={list(bounds)!r}: need finite low < high")
-    return low, high
 
 
 SCHEMAS = {"task": {"dm_suite": DmSuiteTaskConfig}}

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from lsq.protocol import LoopDetectorProtocol
-from lsq.validation import ConfigError, check_choice, check_range
+from lsq.validation import ConfigError, check_choice, check_range, check_reward_bounds
 
 MAX_BINS = 360  # per observation variable (a bound on the table, not a physical one)
 MAX_STATES = 10_000_000  # the table's rows (Q is [trials, states, actions] in memory)
@@ -255,18 +255,6 @@ def variable_bins(where: str, index: int, spec, space) -> dict:
     if low >= high:
         raise ConfigError(f"{where}.low={low!r} must be below {where}.high={high!r}")
     return {"index": index, "bins": int(spec.bins), "low": low, "high": high}
-
-
-def check_reward_bounds(bounds) -> tuple[float, float]:
-    """Return the declared reward bounds (low, high): two finite numbers, low < high."""
-    if bounds is None or len(bounds) != 2:
-        raise ConfigError(
-            f"task.reward_bounds={bounds!r}: declare [low, high] of one step's reward"
-        )
-    low, high = (float(b) for b in bounds)
-    if not (math.isfinite(low) and math.isfinite(high)) or low >= high:
-        raise ConfigError(f"task.reward_bounds={list(bounds)!r}: need finite low < high")
-    return low, high
 
 
 SCHEMAS = {"task": {"gymnasium": GymTaskConfig}}
