@@ -95,6 +95,19 @@ class StepOutcome:
     at_target: np.ndarray | None = None  # bool, in the goal region after the step
     terminal: np.ndarray | None = None  # bool, a terminal state reached (None: never ends early)
 
+    @classmethod
+    def zeros(cls, n_trials: int, *, target: bool, terminal: bool) -> StepOutcome:
+        """Return an outcome of ``n_trials`` trials, all zero (``at_target`` and
+        ``terminal`` arrays only where the domain has a goal region / ends early)."""
+        return cls(
+            states=np.zeros(n_trials, dtype=np.int64),
+            rewards=np.zeros(n_trials),
+            angle=np.zeros(n_trials),
+            velocity=np.zeros(n_trials),
+            at_target=np.zeros(n_trials, dtype=bool) if target else None,
+            terminal=np.zeros(n_trials, dtype=bool) if terminal else None,
+        )
+
     @property
     def bar_angle(self) -> np.ndarray:
         """The giant swing's name of ``angle`` (its bar angle)."""
@@ -235,15 +248,10 @@ class LockstepEngine:
 
     def _new_outcome(self, n: int) -> StepOutcome:
         """Return a StepOutcome of ``n`` trials of this domain (terminal: all False)."""
-        has_target = getattr(self.domain, "has_target", False)
-        terminates = getattr(self.domain, "terminates", False)
-        return StepOutcome(
-            states=np.empty(n, dtype=np.int64),
-            rewards=np.empty(n),
-            angle=np.empty(n),
-            velocity=np.empty(n),
-            at_target=np.zeros(n, dtype=bool) if has_target else None,
-            terminal=np.zeros(n, dtype=bool) if terminates else None,
+        return StepOutcome.zeros(
+            n,
+            target=getattr(self.domain, "has_target", False),
+            terminal=getattr(self.domain, "terminates", False),
         )
 
     def close(self) -> None:

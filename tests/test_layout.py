@@ -192,7 +192,7 @@ def test_the_graph_sees_the_studies_and_their_imports(graph):
     assert {"lsq.acrobot_v1", "lsq.cartpole", "lsq.gym_task", "lsq.dm_suite"} <= set(LAYERS[1][2])
     # the generic suite task imports only the low-level modules (and itself)
     assert {m.split(".")[1] for m in graph["lsq.dm_suite.engine"]} <= {
-        "engine", "metrics", "validation", "dm_suite",
+        "engine", "metrics", "validation", "tabular", "dm_suite",
     }  # fmt: skip
     # the layers are the folders: each pipeline module sits in its layer's folder
     assert place("lsq.run.plan")[1] == "lsq.run" and place("lsq.report.html")[1] == "lsq.report"

@@ -115,14 +115,7 @@ class LockstepEngine:
         self._torque = np.empty(n_trials)
         self._integrator = Integrator(n_trials, max_abs=MAX_ABS_STATE)
         self.steps = np.zeros(n_trials, dtype=np.int64)
-        self.outcome = StepOutcome(
-            states=np.zeros(n_trials, dtype=np.int64),
-            rewards=np.zeros(n_trials),
-            angle=np.zeros(n_trials),
-            velocity=np.zeros(n_trials),
-            at_target=np.zeros(n_trials, dtype=bool),
-            terminal=np.zeros(n_trials, dtype=bool),
-        )
+        self.outcome = StepOutcome.zeros(n_trials, target=True, terminal=True)
         self._fields = {k: getattr(self.outcome, k) for k in _OBSERVED}
         self._scratch = self.domain.scratch(n_trials)
 

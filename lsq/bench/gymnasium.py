@@ -160,6 +160,14 @@ def engine_run(task, seed: int, actions: np.ndarray) -> tuple[float, int]:
     return seconds, resets
 
 
+def as_env_actions(task, env, actions: np.ndarray) -> np.ndarray:
+    """Return the action indices ``actions`` as ``env``'s own actions: its ``Discrete``
+    ones (offset by its start), or the task's declared values."""
+    if task.action_values is None:
+        return actions + int(env.single_action_space.start)
+    return task.action_values[actions]
+
+
 def vector_env_run(task, mode: str, actions: np.ndarray, seed: int) -> tuple[float, int]:
     """Step gymnasium's own vector env (``make_vec``'s defaults, its own autoreset) with
     ``actions`` (as the env's actions, made before the clock starts); return its CPU
@@ -167,10 +175,7 @@ def vector_env_run(task, mode: str, actions: np.ndarray, seed: int) -> tuple[flo
     env = gymnasium.make_vec(task.id, actions.shape[1], vectorization_mode=mode)
     try:
         env.reset(seed=seed)
-        if task.action_values is None:
-            env_actions = actions + int(env.single_action_space.start)
-        else:
-            env_actions = task.action_values[actions]
+        env_actions = as_env_actions(task, env, actions)
         start = time.process_time()
         for row in env_actions:
             env.step(row)
@@ -195,10 +200,7 @@ def masked_resets_run(
     env = gymnasium.make_vec(task.id, n, vectorization_mode="sync", vector_kwargs=options)
     try:
         env.reset(seed=[int(rng.integers(SEED_RANGE)) for rng in starts])
-        if task.action_values is None:
-            env_actions = actions + int(env.single_action_space.start)
-        else:
-            env_actions = task.action_values[actions]
+        env_actions = as_env_actions(task, env, actions)
         start = time.process_time()
         for row in env_actions:
             _, _, terminated, truncated, _ = env.step(row)

@@ -12,7 +12,7 @@ and the checks are vectorised over the trials.
 
 Starts: a reset of a trial reseeds its environment's task (``env.task.random.seed(s)``,
 the ``RandomState`` that ``suite.load(..., task_kwargs={"random": s})`` would create, so
-bitwise the same stream) and calls the suite's ``env.reset()``; ``SuiteDomain.
+bitwise the same stream) and calls the suite's ``env.reset()``; ``DmSuiteDomain.
 draw_initial(rngs)`` draws each trial's seed ``s`` from its own Generator (its INITIAL
 stream, ``lsq.seeding``), one per episode; ``initial=None`` resets from
 ``task.evaluation_seed`` (the greedy evaluations' start).  An environment is loaded once
@@ -43,18 +43,17 @@ from dm_env import StepType
 
 from lsq.dm_suite.config import SEED_RANGE, DmSuiteTaskConfig, task_spec
 from lsq.dm_suite.discretise import Discretiser, n_states
-from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome
-from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
+from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome, check_chunk
+from lsq.metrics import GOAL_GREEDY_COLUMNS
+from lsq.tabular import GoalDomain
 from lsq.validation import ConfigError
 
 LAST = StepType.LAST
 
 
-class SuiteDomain:
-    """A suite task for the loop: reward bounds, target, metrics' options and columns, start."""
-
-    has_target = True
-    dropped_columns = GOAL_DROPPED_COLUMNS
+class DmSuiteDomain(GoalDomain):
+    """A suite task for the loop: reward bounds, target (``GoalDomain``: the goal's
+    columns and the metrics' options), start."""
 
     def __init__(self, cfg: DmSuiteTaskConfig, n_trials: int):
         self.cfg = cfg
@@ -67,15 +66,6 @@ class SuiteDomain:
         self.greedy_columns = dict(GOAL_GREEDY_COLUMNS)
         if self.terminates:
             self.greedy_columns["greedy_steps"] = "steps"
-
-    def metric_options(self) -> dict:
-        """Return the EpisodeAccumulator options: the loop detector's window and period,
-        and the success run (``task.success_steps``)."""
-        return {
-            "window": self.cfg.loop_window,
-            "max_period": self.cfg.loop_max_period,
-            "success_steps": self.cfg.success_steps,
-        }
 
     def draw_initial(self, rngs) -> np.ndarray:
         """Return the reset seeds [k] (int64, in [0, 2^32)) of the trials whose Generators
@@ -98,10 +88,9 @@ class LockstepEngine:
     """
 
     def __init__(self, cfg: DmSuiteTaskConfig, n_trials: int, *, threads: int = 1):
-        if n_trials < 1 or threads < 1:
-            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
+        check_chunk(n_trials, threads)
         self.cfg = cfg
-        self.domain = SuiteDomain(cfg, n_trials)
+        self.domain = DmSuiteDomain(cfg, n_trials)
         self.n_trials = n_trials
         self.threads = threads
         self.n_states = self.domain.n_states
@@ -118,15 +107,7 @@ class LockstepEngine:
         self.last = np.zeros(n_trials, dtype=bool)
         self._open = np.zeros(n_trials, dtype=bool)  # reset and not ended since
         self.steps = np.zeros(n_trials, dtype=np.int64)
-        terminates = self.domain.terminates
-        self.outcome = StepOutcome(
-            states=np.zeros(n_trials, dtype=np.int64),
-            rewards=np.zeros(n_trials),
-            angle=np.zeros(n_trials),
-            velocity=np.zeros(n_trials),
-            at_target=np.zeros(n_trials, dtype=bool),
-            terminal=np.zeros(n_trials, dtype=bool) if terminates else None,
-        )
+        self.outcome = StepOutcome.zeros(n_trials, target=True, terminal=self.domain.terminates)
 
     def close(self) -> None:
         """Close the environments."""

@@ -56,10 +56,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome
+from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome, check_chunk
 from lsq.gym_task.config import GymTaskConfig
 from lsq.gym_task.discretise import Discretiser, n_states
-from lsq.metrics import GOAL_DROPPED_COLUMNS, GOAL_GREEDY_COLUMNS
+from lsq.metrics import GOAL_GREEDY_COLUMNS
+from lsq.tabular import GoalDomain
 from lsq.validation import ConfigError
 
 SEED_RANGE = 2**63  # reset seeds drawn from [0, 2^63): any int gymnasium's np_random takes
@@ -67,13 +68,11 @@ CONTINUE = -1  # a reset "seed": the trial's next start from its own stream (res
 FEW = 8  # a reset of at most this many trials discretises them one by one
 
 
-class GymDomain:
-    """A gymnasium task for the loop: reward bounds, target, metrics' options and columns,
-    start."""
+class GymDomain(GoalDomain):
+    """A gymnasium task for the loop: reward bounds, target (``GoalDomain``: the goal's
+    columns and the metrics' options), start."""
 
-    has_target = True
     terminates = True
-    dropped_columns = GOAL_DROPPED_COLUMNS
     greedy_columns = {**GOAL_GREEDY_COLUMNS, "greedy_steps": "steps"}
 
     def __init__(self, cfg: GymTaskConfig, n_trials: int):
@@ -83,15 +82,6 @@ class GymDomain:
         self.reward_bounds = (cfg.reward_low, cfg.reward_high)
         self.discretise = Discretiser(cfg)
         self._seeded: dict[int, np.random.Generator] = {}  # id -> the INITIAL streams drawn
-
-    def metric_options(self) -> dict:
-        """Return the EpisodeAccumulator options: the loop detector's window and period,
-        and the success run (one step)."""
-        return {
-            "window": self.cfg.loop_window,
-            "max_period": self.cfg.loop_max_period,
-            "success_steps": self.cfg.success_steps,
-        }
 
     def draw_initial(self, rngs) -> np.ndarray:
         """Return the reset seeds [k] (int64) of the trials whose INITIAL Generators
@@ -260,8 +250,7 @@ class LockstepEngine:
     """
 
     def __init__(self, cfg: GymTaskConfig, n_trials: int, *, threads: int = 1):
-        if n_trials < 1 or threads < 1:
-            raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
+        check_chunk(n_trials, threads)
         self.cfg = cfg
         self.domain = GymDomain(cfg, n_trials)
         self.n_trials = n_trials
