@@ -594,3 +594,81 @@ def test_the_schema_names_a_missing_baselines_key(config, schema):
     with pytest.raises(jsonschema.ValidationError, match="'baselines' is a required property"):
         jsonschema.validate(bad, schema)
     jsonschema.validate(config, schema)  # the shipped config passes
+
+
+def test_equivalence_is_two_one_sided_t_tests_at_the_bonferroni_level():
+    # known answer: scipy's one-sample t tests of the differences against the bounds
+    # +-effect x SD, each one-sided at alpha / tests, agree with the closed form
+    from scipy.stats import ttest_1samp
+
+    rng = np.random.default_rng(7)
+    for n, tests, shift in [(26, 9, 0.0), (26, 9, 0.2), (26, 9, 0.4), (26, 1, 0.3), (60, 9, 0.3)]:
+        for _ in range(20):
+            diff = rng.normal(shift, 1.0, n)
+            sd = diff.std(ddof=1)
+            low = ttest_1samp(diff + 0.8 * sd, 0.0, alternative="greater").pvalue
+            high = ttest_1samp(diff - 0.8 * sd, 0.0, alternative="less").pvalue
+            expected = max(low, high) < 0.05 / tests
+            got = robustness.equivalent(
+                np.array([diff.mean()]), np.array([sd]), np.array([n]), np.array([tests]), 0.8
+            )
+            assert bool(got[0]) == expected, (n, tests, shift)
+    # 26 paired trials over 9 readings exclude d = 0.8 only where |d_z| < about 0.26
+    sd = np.ones(2)
+    n, tests = np.array([26, 26]), np.array([9, 9])
+    got = robustness.equivalent(np.array([0.25, 0.28]), sd, n, tests, 0.8)
+    assert got.tolist() == [True, False]
+    # equal differences: equivalent where all zero; two trials or fewer never decide
+    assert robustness.equivalent(
+        np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 0.1]), np.array([5, 5, 1]),
+        np.array([1, 1, 1]), 0.8,
+    ).tolist() == [True, False, False]  # fmt: skip
+
+
+def test_a_well_powered_null_answers_no_difference_not_inconclusive():
+    # problem "d", 26 trials: v differs from the baseline by noise of SD 1 around 0
+    # (d_z = 0); problem "e", the same at 6 trials with a shift of 0.3 SD: too few trials
+    # to detect it or to exclude d = 0.8 (t_{0.975, 5} / sqrt(6) = 1.05 > 0.8)
+    rng = np.random.default_rng(3)
+    rows = []
+    for problem, n, shift in (("d", 26, 0.0), ("e", 6, 0.3)):
+        noise = rng.normal(0.0, 1.0, n)
+        noise = (noise - noise.mean()) / noise.std(ddof=1) + shift  # SD 1 exactly
+        base = np.linspace(100.0, 150.0, n)
+        for condition, values in {"b": base, "v": base + noise}.items():
+            for trial in range(n):
+                rows.append(
+                    {
+                        "problem": problem,
+                        "condition": condition,
+                        "trial": trial,
+                        "learning_reward": values[trial],
+                        "gain_over_random": 10.0 + trial,
+                    }
+                )
+    robust = robustness.effects(pd.DataFrame(rows), ["v"], ["b"]).set_index("problem")
+    assert bool(robust.loc["d", "equivalent"]) and not bool(robust.loc["e", "equivalent"])
+    assert (robust["outcome"] == robustness.NEITHER).all()
+    counts = robustness.claim_counts(robust.reset_index(), "learns_faster")
+    assert (counts["no_effect"], counts["inconclusive"], counts["specifications"]) == (1, 1, 2)
+    outcome = counts["table"].set_index("problem")["outcome"]
+    assert outcome["d"] == robustness.NO_EFFECT and outcome["e"] == robustness.INCONCLUSIVE
+    line = summary.robustness_text(claims.Verdict("x", "", "", robustness=counts))
+    assert line.startswith(
+        "holds in 0 of 2 specifications, fails in 0, no difference of the declared size in 1, "
+        "inconclusive in 1"
+    )
+
+
+def test_claim_3_finds_no_difference_only_where_both_loop_measures_exclude_one():
+    specs = {
+        ("a", "v1"): {"stagnant_fraction": N, "greedy_stagnant": N, "giant_swing_at_end": N},
+        ("a", "v2"): {"stagnant_fraction": N, "greedy_stagnant": N, "giant_swing_at_end": N},
+    }
+    rows = robust_rows(specs, set(specs))
+    loops = rows["metric"] != "giant_swing_at_end"
+    one = (rows["variant"] == "v1") | (rows["metric"] == "stagnant_fraction")
+    rows["equivalent"] = loops & one
+    counts = robustness.claim_counts(rows, "avoids_stagnant_loops")
+    outcome = counts["table"].set_index("variant")["outcome"]
+    assert outcome["v1"] == robustness.NO_EFFECT and outcome["v2"] == robustness.INCONCLUSIVE

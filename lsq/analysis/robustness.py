@@ -15,11 +15,14 @@ probability of detecting a standardised paired effect of ``power.effect`` at its
 after Holm over its family), the variant's own gain over the random level (does it learn
 in this specification?) and whether any baseline learns on the problem (a problem where
 none does is a negative control: it shows the task variant gives no signal, and decides
-nothing).
+nothing).  Where the test finds no difference, a two one-sided tests (TOST) equivalence
+check at the same Bonferroni level asks whether the study excludes a difference of the
+size it is powered for (:func:`equivalent`): such a specification is answered, "no
+difference as large as the declared effect", not inconclusive.
 
-:func:`claim_counts` sorts the specifications by cause (holds, fails, inconclusive, the
-reading does not learn, the baseline does not learn) by the rules in ``RULES``
-(docs/design.md, "Robustness of the verdicts").
+:func:`claim_counts` sorts the specifications by cause (holds, fails, no difference of the
+declared size, inconclusive, the reading does not learn, the baseline does not learn) by
+the rules in ``RULES`` (docs/design.md, "Robustness of the verdicts").
 
     python -m lsq.analysis.robustness --trials results/stats/swing_robustness/trials.csv \
         --spec '{"variants": [...], "baselines": [...], "analysis": "swing_robustness"}' \
@@ -56,9 +59,37 @@ BETTER, WORSE, NEITHER = "variant better", "variant worse", "no significant diff
 EFFECT, POWER = 0.8, 0.8
 # A specification's outcome, by cause: the claim's rule decides only where both sides learn.
 HOLDS, FAILS, INCONCLUSIVE = "holds", "fails", "inconclusive"
+NO_EFFECT = "no difference of the declared size"
 READING_STILL = "the reading does not learn"
 BASELINE_STILL = "the baseline does not learn"
-OUTCOMES = (HOLDS, FAILS, INCONCLUSIVE, READING_STILL, BASELINE_STILL)
+OUTCOMES = (HOLDS, FAILS, NO_EFFECT, INCONCLUSIVE, READING_STILL, BASELINE_STILL)
+
+
+def equivalent(
+    diff_mean: np.ndarray,
+    diff_sd: np.ndarray,
+    n: np.ndarray,
+    tests: np.ndarray,
+    effect: float,
+    alpha: float = ALPHA,
+) -> np.ndarray:
+    """Return whether each paired comparison excludes a standardised difference of
+    ``effect`` either way: two one-sided t tests (Lakens 2017) of the bounds
+    +-``effect`` x the SD of the differences, each at the Bonferroni level
+    ``alpha / tests`` of its family, i.e. the one-sided ``1 - alpha / tests`` t interval
+    of the mean difference lies strictly inside the bounds: |d_z| + t / sqrt(n) < effect,
+    with d_z the mean difference over its SD.  Differences that are all equal (SD 0) are
+    equivalent where they are all zero.  Fewer than 2 trials: never."""
+    from scipy.stats import t as student_t  # scipy imported where a test runs
+
+    mean, sd = np.asarray(diff_mean, dtype=float), np.asarray(diff_sd, dtype=float)
+    n, tests = np.asarray(n, dtype=int), np.asarray(tests, dtype=int)
+    enough = n >= 2
+    quantile = student_t.ppf(1.0 - alpha / np.maximum(tests, 1), np.maximum(n - 1, 1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dz = np.abs(mean) / sd
+        inside = dz + quantile / np.sqrt(np.maximum(n, 1)) < effect
+    return enough & np.where(sd > 0, inside, mean == 0)
 
 
 def lower_is_better(metric: str, analysis: str | None = None) -> bool:
@@ -138,6 +169,7 @@ def effects(
                         "variant_mean": float(pair["a"].mean()),
                         "baseline_mean": float(pair["b"].mean()),
                         "diff_mean": float(mean[0]),
+                        "diff_sd": float(diff.std(ddof=1)) if len(diff) > 1 else np.nan,
                         "ci_low": float(low[0]),
                         "ci_high": float(high[0]),
                         "statistic": statistic,
@@ -163,6 +195,10 @@ def effects(
         for n, m in zip(out["n"], out["tests"], strict=True)
     ]
     out["power_effect"] = effect
+    # the t interval's mean: the differences' own (the bootstrap's is the same number)
+    out["equivalent"] = equivalent(
+        out["diff_mean"], out["diff_sd"], out["n"], out["tests"], effect
+    ) & (out["p_holm"] >= ALPHA)
     better = np.where(out["lower_is_better"], out["diff_mean"] < 0, out["diff_mean"] > 0)
     significant = out["p_holm"] < ALPHA
     out["outcome"] = np.where(significant & better, BETTER, np.where(significant, WORSE, NEITHER))
@@ -186,7 +222,16 @@ def _learns_faster(rows: dict[str, pd.Series]) -> str:
     reward = rows.get("learning_reward")
     if reward is None:
         return "missing"
+    if reward["outcome"] == NEITHER and _equivalent(reward):
+        return NO_EFFECT
     return {BETTER: HOLDS, WORSE: FAILS}.get(reward["outcome"], INCONCLUSIVE)
+
+
+def _equivalent(row: pd.Series) -> bool:
+    """Return whether the row's comparison excludes a difference of the declared size
+    (rows made before the equivalence check have none: not equivalent)."""
+    value = row.get("equivalent", False)
+    return bool(value) if not pd.isna(value) else False
 
 
 def _avoids_loops(rows: dict[str, pd.Series]) -> str:
@@ -199,6 +244,8 @@ def _avoids_loops(rows: dict[str, pd.Series]) -> str:
         return FAILS
     if any(r["outcome"] == BETTER for r in loops):
         return HOLDS
+    if all(_equivalent(r) for r in loops):
+        return NO_EFFECT
     return INCONCLUSIVE
 
 
@@ -217,7 +264,9 @@ RULE_TEXT = {
         "where the variant and a tuned baseline learn (gain over the random level, 95% CI "
         "above zero), a specification holds where the variant's learning_reward is "
         "significantly above the best tuned Q-learning's, fails where significantly below, "
-        "and is inconclusive otherwise" + _CAUSES
+        "finds no difference of the declared size where an equivalence test (TOST at the "
+        "same Bonferroni level) excludes a standardised difference as large as the one the "
+        "study is powered for, and is inconclusive otherwise" + _CAUSES
     ),
     "avoids_stagnant_loops": (
         "where the variant and a tuned baseline learn, a specification holds where the "
@@ -225,7 +274,9 @@ RULE_TEXT = {
         "loop measure (stagnant_fraction, greedy_stagnant), significantly more stuck on "
         "neither, and not significantly worse at the end (giant_swing_at_end, or "
         "success_at_end on a task with a goal); fails where it is significantly more stuck "
-        "on one measure or significantly worse at the end; is inconclusive otherwise" + _CAUSES
+        "on one measure or significantly worse at the end; finds no difference of the "
+        "declared size where the equivalence test excludes one on both loop measures; is "
+        "inconclusive otherwise" + _CAUSES
     ),
 }
 
@@ -259,10 +310,11 @@ def flips(table: pd.DataFrame) -> dict[str, list[str]] | None:
 
 
 def claim_counts(robust: pd.DataFrame, judge: str) -> dict | None:
-    """Return the claim's specifications counted by cause (holds, fails, inconclusive,
-    reading_still, baseline_still; ``specifications``: those where a baseline learns, the
-    ones counted), the negative-control problems, the flipping readings and the table, or
-    None where the judge has no rule here or there are no rows."""
+    """Return the claim's specifications counted by cause (holds, fails, no_effect,
+    inconclusive, reading_still, baseline_still; ``specifications``: those where a
+    baseline learns, the ones counted), the negative-control problems, the flipping
+    readings and the table, or None where the judge has no rule here or there are no
+    rows."""
     if judge not in RULES or robust is None or robust.empty:
         return None
     table = specifications(robust, judge)
@@ -272,6 +324,7 @@ def claim_counts(robust: pd.DataFrame, judge: str) -> dict | None:
         "holds": int((outcome == HOLDS).sum()),
         "specifications": len(counted),
         "fails": int((outcome == FAILS).sum()),
+        "no_effect": int((outcome == NO_EFFECT).sum()),
         "inconclusive": int((outcome == INCONCLUSIVE).sum()),
         "reading_still": int((outcome == READING_STILL).sum()),
         "baseline_still": int((outcome == BASELINE_STILL).sum()),

@@ -311,6 +311,7 @@ def rule_gist(rule: str) -> str:
 # name them after holds: (key, phrase, shown at 0: the fails are named even when none).
 CAUSES = (
     ("fails", "fails in {}", True),
+    ("no_effect", "no difference of the declared size in {}", False),
     ("inconclusive", "inconclusive in {}", False),
     ("reading_still", "the reading does not learn in {}", False),
     # the old key of the same cause, in counts made by hand (claim 1's grid has none)
@@ -403,7 +404,7 @@ def family_robustness(members: list[tuple[str, dict | str | None]], *, short: bo
         f"holds in {total['holds']} of {total['specifications']} specifications over the "
         f"{len(counted)} tasks ({per_task})"
     )
-    keys = ("fails", "inconclusive", "reading_still")
+    keys = ("fails", "no_effect", "inconclusive", "reading_still")
     text += causes_text({key: sum(int(r.get(key) or 0) for _, r in counted) for key in keys})
     fragile = [fragile_text(task, r) for task, r in counted]
     fragile = [f for f in fragile if f]
