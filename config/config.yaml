@@ -517,9 +517,8 @@ experiments:
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=4], stack: true}
-      # stacked at paper scale too, as Acrobot-v1: the cartpole's per-step Python work
-      # dominates its physics (1.25 x less CPU stacked at 50 trials per condition,
-      # python -m lsq.bench stacking --task cartpole; docs/performance.md)
+      # stacked at paper scale too, as Acrobot-v1: the same tables in two jobs (about 5%
+      # less CPU over a whole run than a job per condition; docs/performance.md)
       paper: {trials: 50, chunk: 50, trial: [task.episodes=60], stack: true}
 
   cartpole_sensitivity:
@@ -640,8 +639,8 @@ experiments:
         stack: true
       quick:
         {trials: 3, chunk: 3, trial: [task.episodes=3], problems: [default, no_velocity_sign], stack: true}
-      # 26 trials (the power calculation) x 40 episodes, its tuning's length; stacked
-      # (1.48 x less CPU at 26 trials per condition, docs/performance.md)
+      # 26 trials (the power calculation) x 40 episodes, its tuning's length; stacked, as
+      # the cartpole's main experiment
       paper: {trials: 26, chunk: 26, trial: [task.episodes=40], stack: true}
 
   gym_cartpole:

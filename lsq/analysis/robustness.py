@@ -195,10 +195,8 @@ def effects(
         for n, m in zip(out["n"], out["tests"], strict=True)
     ]
     out["power_effect"] = effect
-    # the t interval's mean: the differences' own (the bootstrap's is the same number)
-    out["equivalent"] = equivalent(
-        out["diff_mean"], out["diff_sd"], out["n"], out["tests"], effect
-    ) & (out["p_holm"] >= ALPHA)
+    # the equivalence test alone; the rules read it only where no difference is significant
+    out["equivalent"] = equivalent(out["diff_mean"], out["diff_sd"], out["n"], out["tests"], effect)
     better = np.where(out["lower_is_better"], out["diff_mean"] < 0, out["diff_mean"] > 0)
     significant = out["p_holm"] < ALPHA
     out["outcome"] = np.where(significant & better, BETTER, np.where(significant, WORSE, NEITHER))

@@ -404,8 +404,9 @@ def family_robustness(members: list[tuple[str, dict | str | None]], *, short: bo
         f"holds in {total['holds']} of {total['specifications']} specifications over the "
         f"{len(counted)} tasks ({per_task})"
     )
-    keys = ("fails", "no_effect", "inconclusive", "reading_still")
-    text += causes_text({key: sum(int(r.get(key) or 0) for _, r in counted) for key in keys})
+    text += causes_text(
+        {key: sum(int(r.get(key) or 0) for _, r in counted) for key, _, _ in CAUSES}
+    )
     fragile = [fragile_text(task, r) for task, r in counted]
     fragile = [f for f in fragile if f]
     return text + ("; " + "; ".join(fragile) if fragile else "")
