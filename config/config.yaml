@@ -123,10 +123,13 @@ experiments:
       # whole pipeline, not a result (docs/performance.md); `stack`: two jobs, the untuned
       # and the tuned conditions (the same numbers as eight, six fewer start-ups)
       quick: {trials: 8, chunk: 8, trial: [task.episodes=10], stack: true}
-      # 50 trials, not the paper's 100: the paper-scale DAG's budget (docs/performance.md);
-      # one job per condition: a stack of 200 trials in one engine saved nothing over jobs
-      # of 50 (docs/performance.md, "Stacked conditions at paper scale")
-      paper: {trials: 50, chunk: 50}
+      # 26 trials (the paper ran 100), sized by the robustness studies' rule, declared
+      # before the run: power >= 0.8 to detect a difference of 0.8 SD of a difference
+      # between two trials after Holm over the 13 tests of each (problem, metric): python
+      # -m lsq.analysis.power --effect 0.8 --tests 13 --unpaired (docs/design.md, "How
+      # many trials"); one job per condition: a stack of 200 trials in one engine saved
+      # nothing over jobs of 50 (docs/performance.md, "Stacked conditions at paper scale")
+      paper: {trials: 26, chunk: 26}
 
   swing_tuning:
     description: >-
@@ -360,9 +363,10 @@ experiments:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100]}
       # quick scale: a look at the whole pipeline within its 5-min budget, not a result
       quick: {trials: 4, chunk: 4, trial: [task.episodes=10], stack: true}
-      # stacked at paper scale too: each step's per-step Python work is shared by 200
-      # trials (separate / stacked 1.45 on the tuned four, docs/performance.md)
-      paper: {trials: 50, chunk: 50, trial: [task.episodes=300], stack: true}
+      # 26 trials by the power rule of the giant swing's main experiment (13 tests per
+      # metric); stacked at paper scale too: each step's per-step Python work is shared by
+      # the trials of all eight (separate / stacked 1.45 on the tuned four, docs/performance.md)
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=300], stack: true}
 
   acrobot_v1_sensitivity:
     description: >-
@@ -517,9 +521,10 @@ experiments:
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=4], stack: true}
-      # stacked at paper scale too, as Acrobot-v1: the same tables in two jobs (about 5%
-      # less CPU over a whole run than a job per condition; docs/performance.md)
-      paper: {trials: 50, chunk: 50, trial: [task.episodes=60], stack: true}
+      # 26 trials by the power rule of the giant swing's main experiment; stacked at paper
+      # scale too, as Acrobot-v1: the same tables in two jobs (about 5% less CPU over a
+      # whole run than a job per condition; docs/performance.md)
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=60], stack: true}
 
   cartpole_sensitivity:
     description: >-

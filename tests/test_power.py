@@ -1,6 +1,7 @@
-"""The power calculation that sizes the robustness experiments (lsq.analysis.power), on problems
-with known answers: the signed-rank test's exact null, its p against scipy's, its size at
-no effect, the normal approximation at large n, and the shipped sizes against it."""
+"""The power calculation that sizes the comparative experiments (lsq.analysis.power), on
+problems with known answers: the signed-rank test's exact null, its p against scipy's, both
+tests' size at no effect, the normal approximation at large n (which fixes the unpaired
+effect's scale), and the shipped sizes against it."""
 
 from __future__ import annotations
 
@@ -47,6 +48,32 @@ def test_at_large_n_the_power_is_the_normal_approximations():
     assert power.paired_power(n, d, 0.05, 1) == pytest.approx(approx, abs=0.03)
 
 
+def test_the_unpaired_test_rejects_at_most_its_level_at_no_effect():
+    for tests in (1, 13):
+        size = power.unpaired_power(20, 0.0, 0.05, tests)
+        assert size <= 0.05 / tests + 3 * np.sqrt(0.05 / tests / power.SAMPLES)
+    assert power.unpaired_power(20, 0.0, 0.05, 1) >= 0.035
+
+
+def test_the_unpaired_effect_is_in_sds_of_a_difference_of_two_trials():
+    # Mann-Whitney's efficiency against the two-sample t test is 3 / pi; a difference of
+    # two independent unit-SD trials has SD sqrt(2), so a mean shift of d sqrt(2) SDs of
+    # one trial: power ~ Phi(d sqrt(2) sqrt(n / 2 x 3 / pi) - z_{alpha/2})
+    n, d = 60, 0.3
+    approx = scipy_stats.norm.cdf(
+        d * np.sqrt(2) * np.sqrt(n / 2 * 3 / np.pi) - scipy_stats.norm.ppf(0.975)
+    )
+    assert power.unpaired_power(n, d, 0.05, 1) == pytest.approx(approx, abs=0.03)
+    # on that scale, independent pairs fed to the paired test need about as many trials
+    assert (
+        abs(
+            power.trials_needed(0.8, 0.8, tests=13, paired=False)
+            - power.trials_needed(0.8, 0.8, tests=13)
+        )
+        <= 3
+    )
+
+
 def test_power_grows_with_the_trials_and_the_effect_and_falls_with_the_tests():
     assert power.paired_power(10, 0.8, 0.05, 9) < power.paired_power(20, 0.8, 0.05, 9)
     assert power.paired_power(20, 0.5, 0.05, 9) < power.paired_power(20, 0.8, 0.05, 9)
@@ -86,4 +113,28 @@ def test_every_robustness_experiment_is_sized_by_its_power_at_paper_scale(config
         needed = power.trials_needed(
             declared.get("effect", EFFECT), declared.get("power", POWER), tests=tests
         )
+        assert experiment.n_trials >= needed, (name, experiment.n_trials, needed)
+
+
+def _family(experiment) -> int:
+    """The tests of one (problem, metric) of lsq.analysis.stats.tests: each target against
+    every condition except the targets before it."""
+    conditions, targets = len(experiment.conditions), len(experiment.targets)
+    return targets * conditions - targets * (targets + 1) // 2
+
+
+def test_every_experiment_judging_claims_2_3_5_6_is_sized_by_the_power_rule(config):
+    paper = Plan(config, "paper", validate=False)
+    judged = {
+        name
+        for claim in config["claims"].values()
+        if claim["judge"] in ("learns_faster", "avoids_stagnant_loops")
+        for name in claim["experiments"]
+    }
+    assert {"swing", "acrobot_v1", "cartpole"} <= judged
+    for name in judged:
+        experiment = paper.experiments[name]
+        paired = paper.analysis_spec(name).paired
+        tests = _family(experiment)
+        needed = power.trials_needed(EFFECT, POWER, tests=tests, paired=paired)
         assert experiment.n_trials >= needed, (name, experiment.n_trials, needed)
