@@ -39,10 +39,10 @@ default-resources:
 
 # The heavy jobs are the trial chunks: one `python -m lsq.run.trial` each (rule trial), or
 # `python -m lsq.run.batch` for a batch of problems or a tuning group's candidates (rule
-# trial_batch), one thread (the rules' `threads: 1`).  A paper-scale giant-swing chunk
-# (50 trials x 100 episodes x 1000 steps) is the longest job of the pipeline, minutes on
-# one core of the development machine (the whole paper-scale DAG is budgeted at 40 min
-# on 2 cores);
+# trial_batch), one thread (the rules' `threads: 1`).  The longest jobs of the pipeline
+# are paper-scale trial chunks (a giant-swing chunk of 26 trials x 100 episodes x 1000
+# steps, the cartpole's stacked robustness study), minutes on one core of the
+# development machine (the whole paper-scale DAG is budgeted at 50 min on 2 cores);
 # smoke-scale chunks take seconds.  60 min leaves a wide margin on slower nodes while
 # staying short enough for backfill; raise it if a chunk ends in TIMEOUT.
 set-resources:
