@@ -103,6 +103,11 @@ def unpaired_power(
     return float(np.mean(p < alpha / tests))
 
 
+def power_of(paired: bool):
+    """Return the power function of the design: :func:`paired_power` or :func:`unpaired_power`."""
+    return paired_power if paired else unpaired_power
+
+
 def trials_needed(
     effect: float,
     power: float,
@@ -118,7 +123,7 @@ def trials_needed(
     _check(effect, alpha, tests)
     if not 0 < power < 1:
         raise ConfigError(f"power: power={power!r} must lie in (0, 1)")
-    power_at = paired_power if paired else unpaired_power
+    power_at = power_of(paired)
     for n in range(2, most + 1):
         if power_at(n, effect, alpha, tests) >= power:
             return n
@@ -140,7 +145,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     args = parser.parse_args(argv)
     paired = not args.unpaired
-    power_at = paired_power if paired else unpaired_power
+    power_at = power_of(paired)
     n = trials_needed(args.effect, args.power, args.alpha, args.tests, paired=paired)
     kind = "paired trials" if paired else "trials per condition"
     print(f"{n} {kind}: power {power_at(n, args.effect, args.alpha, args.tests):.3f}")
