@@ -138,6 +138,10 @@ def test_stacking_benchmark_reports_its_ratio_side_by_side(tmp_path):
     assert result["separate_over_stacked"] == (
         result["separate_us_per_trial_step"] / result["stacked_us_per_trial_step"]
     )
+    # the same stack with an agent per LS-Q reading, beside
+    assert result["by_reading_over_stacked"] == (
+        result["by_reading_us_per_trial_step"] / result["stacked_us_per_trial_step"]
+    )
     assert (result["conditions"], result["useful_trial_steps"], result["repeats"]) == (11, 880, 2)
 
 

@@ -16,7 +16,7 @@ from lsq.seeding import trial_seeds
 from lsq.swing.config import GiantSwingTaskConfig
 from lsq.swing.engine import LockstepEngine, SimulationDiverged
 from lsq.td import learn
-from lsq.td.agents import LSQ, StackedAgents, make_agent
+from lsq.td.agents import LSQ, UCBQ, LSQReadings, StackedAgents, make_agent
 from lsq.td.config import LSQConfig, QEpsilonGreedyConfig, QSoftmaxConfig, UCBQConfig
 from lsq.td.learn import run_chunk, run_chunks, simulate
 
@@ -87,6 +87,7 @@ READINGS = [
     LSQConfig(table="td_sign", count="discounted"),
     LSQConfig(normalize="aspiration", selection="softmax", alpha=0.3),
     LSQConfig(table="advantage_sign"),
+    LSQConfig(selection="softmax", gamma=0.9),
     QEpsilonGreedyConfig(epsilon=0.3),
     QSoftmaxConfig(),
     UCBQConfig(normalize="per_state"),
@@ -132,11 +133,19 @@ def test_one_agent_class_takes_per_trial_parameters_only():
     rngs = [np.random.default_rng(i) for i in range(2)]
     with pytest.raises(ValueError, match="may differ only in alpha, gamma, epsilon, tau"):
         LSQ(cfgs, 2, 5, 3, (0.0, 1.0), rngs)
+    # make_agent gives the readings one LSQReadings, and other classes agents of their own
+    readings = make_agent(cfgs, 2, 5, 3, (0.0, 1.0), rngs)
+    assert type(readings) is LSQReadings
+    assert readings.per_state.tolist() == [False, True]
     stacked = make_agent([*cfgs, UCBQConfig()], 3, 5, 3, (0.0, 1.0), [*rngs, rngs[0]])
-    assert isinstance(stacked, StackedAgents)  # make_agent stacks them instead
-    assert [m.tolist() for m in stacked.members] == [[0], [1], [2]]
+    assert isinstance(stacked, StackedAgents)
+    assert [m.tolist() for m in stacked.members] == [[0, 1], [2]]
+    assert [type(a) for a in stacked.agents] == [LSQReadings, UCBQ]
+    # ... but not those of other classes' options: two UCB-Q normalisations, two agents
+    ucb = [UCBQConfig(), UCBQConfig(normalize="per_state")]
+    assert [m.tolist() for m in make_agent(ucb, 2, 5, 3, (0.0, 1.0), rngs).members] == [[0], [1]]
     numbers = [cfgs[0], replace(cfgs[0], alpha=0.5)]
-    assert isinstance(make_agent(numbers, 2, 5, 3, (0.0, 1.0), rngs), LSQ)
+    assert type(make_agent(numbers, 2, 5, 3, (0.0, 1.0), rngs)) is LSQ
 
 
 @pytest.mark.parametrize("agent", [QEpsilonGreedyConfig(), LSQConfig()], ids=lambda c: c.name)

@@ -8,9 +8,12 @@ trials each (their trial ids and seeds shared, as an experiment's conditions sha
 them), ``--episodes`` episodes of the task's own length and ``--greedy-evaluations``
 greedy episodes. (a) separate: ``run_chunk`` of each condition in turn, one engine each
 (what a job per condition simulates, less its start-up); (b) stacked: ``run_chunks`` of
-all of them, one engine. With ``--repeats`` k both run k times in turn and each cost is
-the least of its k (CPU time, which a shared machine's bursts disturb less than wall
-time); every stacked table must equal its condition's alone. Costs are per useful
+all of them, one engine, the nine readings one ``LSQReadings``; (c) stacked by reading:
+the same engine with an agent per reading (a ``StackedAgents`` of eleven, the stack
+before ``LSQReadings``), so (c) / (b) is what one agent for the readings buys. With
+``--repeats`` k the three run k times in turn and each cost is the least of its k (CPU
+time, which a shared machine's bursts disturb less than wall time); every stacked table
+must equal its condition's alone. Costs are per useful
 trial-step: the steps the trials' episodes (greedy ones included) take, so the steps a
 stacked engine spends on trials that have finished their episodes (a task whose episodes
 end early) count as its cost, and ``stacked_idle_fraction`` is their share of the
@@ -22,6 +25,7 @@ from __future__ import annotations
 import argparse
 import resource
 import time
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -32,6 +36,7 @@ import pandas as pd
 from lsq.run.config import CONFIG_DIR, compose, composer, to_trial
 from lsq.run.plan import load_config_file
 from lsq.seeding import trial_seeds
+from lsq.td import agents as td_agents
 from lsq.td.learn import run_chunk, run_chunks
 
 # The experiment whose conditions are stacked: every LS-Q reading and the tuned baselines.
@@ -80,7 +85,7 @@ def measure(args: argparse.Namespace) -> dict:
     seeds, ids = trial_seeds(args.seed, 0, args.trials), list(range(args.trials))
     agents = readings()
     items = [(task, agent, seeds, ids) for agent in agents.values()]
-    separate_s, stacked_s = [], []
+    separate_s, stacked_s, by_reading_s = [], [], []
     for _ in range(max(1, args.repeats)):
         start = time.process_time()
         alone = [run_chunk(*item) for item in items]
@@ -88,14 +93,20 @@ def measure(args: argparse.Namespace) -> dict:
         start = time.process_time()
         stacked = run_chunks(items)
         stacked_s.append(time.process_time() - start)
-        for name, a, b in zip(agents, alone, stacked, strict=True):
-            if not a.equals(b):
+        with readings_apart():
+            start = time.process_time()
+            by_reading = run_chunks(items)
+            by_reading_s.append(time.process_time() - start)
+        for name, a, b, c in zip(agents, alone, stacked, by_reading, strict=True):
+            if not (a.equals(b) and a.equals(c)):
                 raise AssertionError(f"{name}: the stacked table differs from its own")
     steps = sum(useful_steps(task, table) for table in alone)
     # The stacked engine steps every trial until the slowest one is done.
     longest = max(useful_steps(task, table[table.trial == i]) for table in alone for i in ids)
     idle = 1 - steps / (longest * len(items) * len(ids))
-    separate_us, stacked_us = (min(s) * 1e6 / steps for s in (separate_s, stacked_s))
+    separate_us, stacked_us, by_reading_us = (
+        min(s) * 1e6 / steps for s in (separate_s, stacked_s, by_reading_s)
+    )
     return {
         "task": args.task,
         "conditions": len(items),
@@ -108,9 +119,23 @@ def measure(args: argparse.Namespace) -> dict:
         "separate_us_per_trial_step": separate_us,
         "stacked_us_per_trial_step": stacked_us,
         "separate_over_stacked": separate_us / stacked_us,
+        "by_reading_us_per_trial_step": by_reading_us,
+        "by_reading_over_stacked": by_reading_us / stacked_us,
         "repeats": len(separate_s),
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }
+
+
+@contextmanager
+def readings_apart():
+    """Within it, ``make_agent`` gives each LS-Q reading an agent of its own (the stack
+    before ``lsq.td.agents.LSQReadings``)."""
+    several = td_agents.SEVERAL_OPTIONS
+    td_agents.SEVERAL_OPTIONS = {}
+    try:
+        yield
+    finally:
+        td_agents.SEVERAL_OPTIONS = several
 
 
 def useful_steps(task, table: pd.DataFrame) -> int:

@@ -26,9 +26,12 @@ trials of one agent class may then differ in the numeric parameters ``PER_TRIAL`
 (alpha, gamma, epsilon, tau; held as arrays [trials]) and must agree on everything else
 (``shared_options``), so one agent runs several problems of a sensitivity grid; each
 trial's numbers are the ones it gets alone, because every operation is elementwise over
-trials.  Trials that differ in options or class (LS-Q's readings, epsilon-greedy beside
-UCB-Q) get a ``StackedAgents`` from ``make_agent``: one such agent per group of trials
-that share their options, each call's rows routed to their own.
+trials.  LS-Q's trials may differ in their reading too (``READING_OPTIONS``): those get
+one ``LSQReadings``, each option a per-trial mask, so the nine readings of a robustness
+study pay one agent's NumPy calls per step.  Trials that differ in class or in other
+options (epsilon-greedy beside UCB-Q, two UCB-Q normalisations) get a ``StackedAgents``
+from ``make_agent``: one such agent per group (``option_groups``), each call's rows
+routed to their own.
 
 Subsets of trials: ``act``, ``update`` and ``greedy`` take ``rows``, the trials that
 take this step (their arrays then of those trials, in order; None: every trial), so
@@ -64,30 +67,35 @@ TIE_TOLERANCE = 1e-12
 UNIFORM_BLOCK = 1024
 # The numeric parameters that may differ between the trials of one agent.
 PER_TRIAL = ("alpha", "gamma", "epsilon", "tau")
+# LS-Q's reading options (docs/ls_q.md): the trials of one ``LSQReadings`` may differ in
+# these as well.
+READING_OPTIONS = ("normalize", "aspiration", "count", "table", "selection")
 
 
-def shared_options(cfg: QLearningConfig) -> tuple:
-    """Return what the trials of one agent must share: the config less ``PER_TRIAL``."""
-    return tuple((k, v) for k, v in asdict(cfg).items() if k not in PER_TRIAL)
+def shared_options(cfg: QLearningConfig, per_trial: tuple[str, ...] = PER_TRIAL) -> tuple:
+    """Return what the trials of one agent must share: the config less ``per_trial``."""
+    return tuple((k, v) for k, v in asdict(cfg).items() if k not in per_trial)
 
 
 def per_trial_configs(
-    cfg: QLearningConfig | Sequence[QLearningConfig], n_trials: int
+    cfg: QLearningConfig | Sequence[QLearningConfig],
+    n_trials: int,
+    per_trial: tuple[str, ...] = PER_TRIAL,
 ) -> list[QLearningConfig]:
     """Return one config per trial: ``cfg`` repeated, or ``cfg`` itself if a sequence.
 
     Raises ValueError if the sequence is not ``n_trials`` long or its configs differ in
-    more than ``PER_TRIAL``.
+    more than ``per_trial`` (the agent class's ``per_trial``).
     """
     if isinstance(cfg, QLearningConfig):
         return [cfg] * n_trials
     cfgs = list(cfg)
     if len(cfgs) != n_trials:
         raise ValueError(f"need one agent config per trial: {len(cfgs)} for {n_trials} trials")
-    options = {shared_options(c) for c in cfgs}
+    options = {shared_options(c, per_trial) for c in cfgs}
     if len(options) > 1:
         raise ValueError(
-            f"the trials of one agent may differ only in {', '.join(PER_TRIAL)}; "
+            f"the trials of one agent may differ only in {', '.join(per_trial)}; "
             f"got {sorted(map(dict, options), key=repr)}"
         )
     return cfgs
@@ -180,6 +188,7 @@ class QLearningAgent:
     """
 
     uniforms_per_step = 1
+    per_trial = PER_TRIAL  # what the trials of one agent may differ in
 
     def __init__(
         self,
@@ -195,7 +204,7 @@ class QLearningAgent:
         r_min, r_max = reward_bounds
         if not r_max > r_min:
             raise ValueError(f"reward_bounds must satisfy r_min < r_max, got {reward_bounds}")
-        self.cfgs = per_trial_configs(cfg, n_trials)
+        self.cfgs = per_trial_configs(cfg, n_trials, self.per_trial)
         self.cfg = self.cfgs[0]  # the shared options
         self.alpha, self.gamma = self.parameter("alpha"), self.parameter("gamma")
         self.harmonic = self.cfg.alpha_schedule == "harmonic"
@@ -473,6 +482,116 @@ class LSQ(QLearningAgent):
         return untried_first(N_s, index, u)
 
 
+class LSQReadings(LSQ):
+    """LS-Q whose trials differ in their reading (``READING_OPTIONS``): one agent for the
+    readings of a robustness study or a tuning group, so that a stack of them pays one
+    agent's NumPy calls per step, not one per reading.
+
+    Each option is a per-trial mask.  Every row is computed by the operations its own
+    reading's ``LSQ`` does, elementwise (a reduction runs over one row's actions only), and
+    the reading picks among them by ``np.where``, so each trial's numbers are the ones it
+    gets alone, bit for bit (tests/test_td_learn.py).  The tables a reading does not use
+    (W and L of a values reading, V of a reading without a running aspiration) are kept up
+    to date for every trial and never read.
+    """
+
+    per_trial = PER_TRIAL + READING_OPTIONS
+
+    def __init__(self, cfg, n_trials, n_states, n_actions, reward_bounds, rngs):
+        super().__init__(cfg, n_trials, n_states, n_actions, reward_bounds, rngs)
+
+        def rows(test) -> np.ndarray:
+            return np.array([test(c) for c in self.cfgs], dtype=bool)
+
+        self.per_state = rows(lambda c: c.normalize == "per_state")
+        self.aspiration = rows(lambda c: c.normalize == "aspiration")
+        self.running_rows = self.aspiration & rows(lambda c: c.aspiration == "running")
+        self.discounted_rows = rows(lambda c: c.count == "discounted")
+        self.td_sign = rows(lambda c: c.table == "td_sign")
+        self.counted_rows = rows(lambda c: c.table != "values")
+        self.softmax_rows = rows(lambda c: c.selection == "softmax")
+        self.running = bool(self.running_rows.any())  # QLearningAgent.update keeps V then
+        self.V = np.zeros((n_trials, n_states)) if self.running else None
+        self.counted = bool(self.counted_rows.any())
+        if self.counted:
+            self.W, self.L = np.zeros_like(self.Q), np.zeros_like(self.Q)
+        self.tau = self.parameter("tau")[:, None]
+
+    def count(self, s, a, rows=None):
+        t, N = subset(self.trials, rows), self.N
+        old = N[t, s, a]
+        fading = (1 - subset(self.alpha, rows)) * old + 1
+        N[t, s, a] = np.where(subset(self.discounted_rows, rows), fading, old + 1)
+
+    def observe_target(self, s, a, target, rows=None):
+        if not self.counted:
+            return
+        t = subset(self.trials, rows)
+        td_error = target - self.Q[t, s, a]
+        advantage = target - self.Q[t, s].max(axis=1)
+        win = win_weight(np.where(subset(self.td_sign, rows), td_error, advantage))
+        keep = np.where(subset(self.discounted_rows, rows), 1 - subset(self.alpha, rows), 1.0)
+        self.W[t, s, a] = keep * self.W[t, s, a] + win
+        self.L[t, s, a] = keep * self.L[t, s, a] + (1 - win)
+
+    def aspiration_level(self, s, Q_s, N_s, rows=None):
+        visits = N_s.sum(axis=1, keepdims=True)
+        weighted = (N_s * Q_s).sum(axis=1, keepdims=True)
+        level = np.divide(weighted, visits, out=np.zeros_like(visits), where=visits > 0)
+        if self.running:
+            running = subset(self.running_rows, rows)[:, None]
+            level = np.where(running, self.V[subset(self.trials, rows), s][:, None], level)
+        return level
+
+    def normalized(self, Q_s, level=None, rows=None):
+        Q_lo, Q_hi = subset(self.Q_lo, rows)[:, None], subset(self.Q_hi, rows)[:, None]
+        p = np.clip((Q_s - Q_lo) / (Q_hi - Q_lo), 0.0, 1.0)
+        aspiration = subset(self.aspiration, rows)
+        if aspiration.any():
+            if level is None:
+                raise ValueError("normalize='aspiration' needs the aspiration level")
+            at_level = np.clip(0.5 + (Q_s - level) / (Q_hi - Q_lo), 0.0, 1.0)
+            p = np.where(aspiration[:, None], at_level, p)
+        per_state = subset(self.per_state, rows)
+        if per_state.any():
+            lo = Q_s.min(axis=1, keepdims=True)
+            span = Q_s.max(axis=1, keepdims=True) - lo
+            safe = np.where(span > 0, span, 1.0)
+            p = np.where(per_state[:, None], np.where(span > 0, (Q_s - lo) / safe, 0.5), p)
+        return p
+
+    def p_of(self, s, Q_s, N_s, rows=None):
+        aspiration = subset(self.aspiration, rows).any()
+        level = self.aspiration_level(s, Q_s, N_s, rows) if aspiration else None
+        return self.normalized(Q_s, level, rows)
+
+    def table(self, s, Q_s, N_s, rows=None):
+        p = self.p_of(s, Q_s, N_s, rows)
+        a, b = N_s * p, N_s * (1 - p)
+        counted = subset(self.counted_rows, rows)
+        if counted.any():
+            t = subset(self.trials, rows)
+            a = np.where(counted[:, None], self.W[t, s], a)
+            b = np.where(counted[:, None], self.L[t, s], b)
+        return a, b
+
+    def select(self, s, u, rows=None):
+        index, N_s = self.state_index(s, rows)
+        chosen = untried_first(N_s, index, u[:, 0])
+        softmax = subset(self.softmax_rows, rows)
+        if not softmax.any():
+            return chosen
+        untried = N_s == 0
+        has_untried = untried.any(axis=1)
+        index = np.where(has_untried[:, None], 0.0, index)  # nan there; not used
+        weights = np.exp((index - index.max(axis=1, keepdims=True)) / subset(self.tau, rows))
+        cumulative = np.cumsum(weights, axis=1)
+        sampled = np.argmax(cumulative > u[:, :1] * cumulative[:, -1:], axis=1)
+        sampled = np.minimum(sampled, self.n_actions - 1)
+        sampled = np.where(has_untried, choose_among(untried, u[:, 0]), sampled)
+        return np.where(softmax, sampled, chosen)
+
+
 class UCBQ(QLearningAgent):
     """UCB-Q: argmax_i p_i + sqrt(ln n / n_i * min(1/4, V_i)), UCB1-Tuned on normalised Q
     (p by the ``normalize`` option, as LS-Q's; V_i from the targets normalised globally)."""
@@ -532,21 +651,29 @@ AGENTS = {
 }
 
 
+# Agent classes whose trials may differ in more than PER_TRIAL, by option name: the
+# class make_agent builds for a group of such trials.
+SEVERAL_OPTIONS = {"ls_q": LSQReadings}
+
+
 def option_groups(cfgs: Sequence[QLearningConfig]) -> list[np.ndarray]:
-    """Return the trials (indices into ``cfgs``) of each group that shares its class and
-    options (``shared_options``), groups in the order of their first trial."""
+    """Return the trials (indices into ``cfgs``) of each group that one agent can hold:
+    the same class and options (``shared_options``; LS-Q's readings may differ,
+    ``LSQReadings``), groups in the order of their first trial."""
     groups: dict[tuple, list[int]] = {}
     for i, c in enumerate(cfgs):
-        groups.setdefault((type(c), shared_options(c)), []).append(i)
+        several = SEVERAL_OPTIONS.get(c.name)
+        per_trial = several.per_trial if several is not None else PER_TRIAL
+        groups.setdefault((type(c), shared_options(c, per_trial)), []).append(i)
     return [np.asarray(members, dtype=np.int64) for members in groups.values()]
 
 
 class StackedAgents:
     """Trials whose agents differ in options or class, as one agent.
 
-    One sub-agent per group of trials that share their class and options
-    (``option_groups``), each owning a fixed set of the trials (its ``members``, in
-    order).  ``act``, ``update`` and ``greedy`` hand each sub-agent the rows it owns
+    One sub-agent per group of trials one agent can hold (``option_groups``: the same
+    class and options, LS-Q's readings apart), each owning a fixed set of the trials (its
+    ``members``, in order).  ``act``, ``update`` and ``greedy`` hand each sub-agent the rows it owns
     (``rows``: None, every trial, or int indices) and put its results back in the order
     of the rows; a sub-agent none of whose trials takes the step is not called, and one
     all of whose trials take it gets ``rows=None``.  A trial's numbers are the ones it
@@ -639,7 +766,11 @@ def make_agent(
             raise ValueError(f"need one agent config per trial: {len(cfg)} for {n_trials} trials")
         if len(option_groups(cfg)) > 1:
             return StackedAgents(cfg, n_states, n_actions, reward_bounds, rngs)
-    name = per_trial_configs(cfg, n_trials)[0].name
+    cfgs = per_trial_configs(cfg, n_trials, PER_TRIAL + READING_OPTIONS)
+    name = cfgs[0].name
     if name not in AGENTS:
         raise ValueError(f"unknown agent {name!r}: expected one of {sorted(AGENTS)}")
-    return AGENTS[name](cfg, n_trials, n_states, n_actions, reward_bounds, rngs)
+    agent_class = AGENTS[name]
+    if len({shared_options(c) for c in cfgs}) > 1:  # readings of one agent (option_groups)
+        agent_class = SEVERAL_OPTIONS[name]
+    return agent_class(cfg, n_trials, n_states, n_actions, reward_bounds, rngs)

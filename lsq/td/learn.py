@@ -24,8 +24,9 @@ column, the episode's length.
 
 Stacking: ``run_chunks`` runs the chunks of one task config in one engine, each trial
 with its own agent config: those that differ at most in numeric parameters (alpha,
-gamma, ...: ``lsq.td.agents.PER_TRIAL``) share one agent, those of other options or
-classes (LS-Q's readings, epsilon-greedy beside UCB-Q) one ``StackedAgents``, so a
+gamma, ...: ``lsq.td.agents.PER_TRIAL``; LS-Q's readings as well, one
+``LSQReadings``) share one agent, those of other classes or options (epsilon-greedy
+beside UCB-Q) one ``StackedAgents``, so a
 sensitivity grid's problems or an experiment's conditions share one simulation (fewer,
 larger MuJoCo rollouts and NumPy calls per step); each chunk's table equals the one it
 gets alone.
