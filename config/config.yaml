@@ -127,9 +127,10 @@ experiments:
       # before the run: power >= 0.8 to detect a difference of 0.8 SD of a difference
       # between two trials after Holm over the 13 tests of each (problem, metric): python
       # -m lsq.analysis.power --effect 0.8 --tests 13 --unpaired (docs/design.md, "How
-      # many trials"); one job per condition: a stack of 200 trials in one engine saved
-      # nothing over jobs of 50 (docs/performance.md, "Stacked conditions at paper scale")
-      paper: {trials: 26, chunk: 26}
+      # many trials"); stacked, the untuned four in one engine and the tuned four in
+      # another: separate / stacked 1.17-1.22 at 26 trials per condition
+      # (docs/performance.md, "Stacked conditions at paper scale")
+      paper: {trials: 26, chunk: 26, stack: true}
 
   swing_tuning:
     description: >-
@@ -190,9 +191,8 @@ experiments:
     seed: 20130204
     # one greedy evaluation episode at the end (claim 3's greedy_stagnant)
     trial: [task.greedy_evaluations=1]
-    # one job per condition and chunk runs the problems one after another (different
-    # tasks: an engine each): 11 jobs at paper scale, not 66 of a second's start-up each
-    batch: all
+    # a job per domain variant and stack (every scale stacks: the nine readings in one
+    # engine, the tuned baselines in another): 12 jobs at paper scale
     problems:
       default: [task=giant_swing]
       bins6: [task=giant_swing, task.bar_angle_bins=6]  # coarser bar angle
@@ -231,6 +231,7 @@ experiments:
       power: &robustness_power {effect: 0.8, power: 0.8}
     scales:
       smoke:
+        stack: true
         trials: 2
         chunk: 2
         trial: [task.episodes=3, task.episode_steps=100]
@@ -243,9 +244,10 @@ experiments:
         problems: [default, no_velocity_sign]
       # 26 trials (the power calculation above) x 20 episodes (+1 greedy) on six domains
       # (hands_state runs at no scale: add it here): 54 specifications x 26 paired trials;
-      # a job per condition (a stack of 234 trials saved little per trial-step,
-      # docs/performance.md)
+      # stacked: a domain's 11 conditions x 26 trials x 21 episodes took 46.2 us per
+      # trial-step in one engine against 60.7 in an engine each (docs/performance.md)
       paper:
+        stack: true
         trials: 26
         chunk: 26
         trial: [task.episodes=20]
