@@ -468,6 +468,11 @@ class LSQ(QLearningAgent):
         if not self.softmax:
             return self.greedy(s, u[:, 0], rows)
         index, N_s = self.state_index(s, rows)
+        return self.sampled(index, N_s, u, rows)
+
+    def sampled(self, index: np.ndarray, N_s: np.ndarray, u: np.ndarray, rows=None):
+        """Return selection=softmax's actions: an untried one where a row has one, else
+        drawn with P(i) ~ exp(LS_i / tau) by the inverse CDF at ``u[:, 0]``."""
         untried = N_s == 0
         has_untried = untried.any(axis=1)
         index = np.where(has_untried[:, None], 0.0, index)  # nan there; not used
@@ -581,15 +586,7 @@ class LSQReadings(LSQ):
         softmax = subset(self.softmax_rows, rows)
         if not softmax.any():
             return chosen
-        untried = N_s == 0
-        has_untried = untried.any(axis=1)
-        index = np.where(has_untried[:, None], 0.0, index)  # nan there; not used
-        weights = np.exp((index - index.max(axis=1, keepdims=True)) / subset(self.tau, rows))
-        cumulative = np.cumsum(weights, axis=1)
-        sampled = np.argmax(cumulative > u[:, :1] * cumulative[:, -1:], axis=1)
-        sampled = np.minimum(sampled, self.n_actions - 1)
-        sampled = np.where(has_untried, choose_among(untried, u[:, 0]), sampled)
-        return np.where(softmax, sampled, chosen)
+        return np.where(softmax, self.sampled(index, N_s, u, rows), chosen)
 
 
 class UCBQ(QLearningAgent):
