@@ -51,6 +51,10 @@ EXPERIMENTS = list(PLAN.experiments)
 # A chunk's directory is its problem, or batch-NNN for a job of several problems.
 CHUNK = "{experiment}/{problem}/{condition}/{chunk}"
 TRIAL = f"results/trials/{CHUNK}"
+# The experiments whose trial jobs also record every trial's last episode (the figures'
+# motion: an analysis with ``trajectories``), as a wildcard regex ("(?!)" matches none).
+RECORDING = PLAN.recording_experiments()
+RECORDING_REGEX = "|".join(RECORDING) or "(?!)"
 
 
 wildcard_constraints:

@@ -271,26 +271,34 @@ def test_report_names_a_missing_figure(smoke_run, repo, tmp_path):
     assert not (tmp_path / "report.html").exists()
 
 
-def test_trajectories_are_recorded_per_condition(smoke_run, capsys):
+def test_trajectories_are_picked_from_the_recorded_motion(smoke_run, capsys, tmp_path):
     from lsq.run import trajectories
 
     config = yaml.safe_load((smoke_run / "config/config.yaml").read_text())
     conditions = list(config["experiments"]["swing"]["conditions"])
-    files = sorted((smoke_run / "results/trajectories/swing").glob("*.parquet"))
-    assert [f.stem for f in files] == sorted(conditions)
-    for f in files:
-        recorded = pd.read_parquet(f)
-        assert set(recorded["condition"]) == {f.stem}
-        assert set(recorded["role"]) == {"typical", "most_stagnant"}
+    recorded = pd.read_parquet(smoke_run / "results/trajectories/swing.parquet")
+    assert sorted(set(recorded["condition"])) == sorted(conditions)
+    for _, rows in recorded.groupby("condition"):
+        assert set(rows["role"]) == {"typical", "most_stagnant"}
+    # only the main experiment's trial jobs record motion (its figures show it)
+    motion = sorted((smoke_run / "results/trials").glob("*/*/*/*.motion.parquet"))
+    assert motion and {f.parts[-4] for f in motion} == {"swing"}
+    # a motion file that lacks a chosen trial is refused, naming it, and nothing is written
+    first = pd.read_parquet(motion[0])
+    per_trial = pd.read_csv(smoke_run / "results/stats/swing/trials.csv")
+    chosen = trajectories.choose(per_trial[per_trial["problem"] == per_trial["problem"].iloc[0]])
+    dropped = int(chosen.loc[chosen["condition"] == first["condition"].iloc[0], "trial"].iloc[0])
+    partial = tmp_path / "partial.motion.parquet"
+    first[first["trial"] != dropped].to_parquet(partial)
     args = [
+        "--motion", str(partial), *map(str, motion[1:]),
         f"--table={smoke_run}/results/tables/swing.parquet",
         f"--conditions={smoke_run}/results/tables/swing.conditions.yaml",
         f"--trials={smoke_run}/results/stats/swing/trials.csv",
-        "--condition=no_such_agent",
-        f"--output={smoke_run}/unused.parquet",
-    ]
+        f"--output={tmp_path}/unused.parquet",
+    ]  # fmt: skip
     with pytest.raises(SystemExit) as raised:
         trajectories.main(args)
     assert raised.value.code == 2
-    assert "'no_such_agent' is not in" in capsys.readouterr().err
-    assert not (smoke_run / "unused.parquet").exists()
+    assert f"holds no trial {dropped} of condition" in capsys.readouterr().err
+    assert not (tmp_path / "unused.parquet").exists()

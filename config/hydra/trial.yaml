@@ -17,6 +17,7 @@ trials:
   count: 1          # number of trials in this chunk (simulated in lockstep)
 threads: 1          # MuJoCo threads for the giant-swing engine
 output: trial.parquet  # the results table; its resolved config is written beside it (.yaml)
+motion: null        # or a path: the last learning episode of every trial, step by step (Parquet)
 progress: true      # tqdm progress bar on stderr
 
 hydra:

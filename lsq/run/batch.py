@@ -14,8 +14,9 @@ problem, several conditions) the same way, and so does a scale's ``stack`` with 
 experiment's conditions: a lockstep engine steps together the conditions of one task
 config, whatever their agents (``lsq.td.learn.run_chunks``), sharing its per-step overhead.
 The table holds every pair's rows, each exactly as ``lsq.run.trial`` would compute it alone;
-beside it, the resolved config of each pair, one YAML document each.
-Both files are written atomically; a failure writes neither.
+beside it, the resolved config of each pair, one YAML document each; with ``--motion``,
+the last learning episode of every trial of every pair, step by step.
+Each file is written atomically; a failure writes none.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from omegaconf import OmegaConf
 
 from lsq import io
 from lsq.run import config as lsq_config
-from lsq.run.trial import config_path, describe, exit_code, run_many
+from lsq.run.trial import config_path, describe, exit_code, simulate_many
 from lsq.validation import ConfigError
 
 log = logging.getLogger("lsq.run.batch")
@@ -55,6 +56,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--output", required=True, help="the table (Parquet) to write")
     parser.add_argument("--problem", type=parse_problem, action="append", required=True)
     parser.add_argument("--threads", type=int, default=1, help="simulation threads")
+    parser.add_argument(
+        "--motion", help="also write the last learning episode of every trial here (Parquet)"
+    )
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="[%(asctime)s][%(name)s] %(message)s")
     start = time.perf_counter()
@@ -75,15 +79,17 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(2)
     log.info("%d problems x conditions: %s", len(cfgs), ", ".join(pairs))
     try:
-        tables = run_many(cfgs)
+        results = simulate_many(cfgs, record_last=args.motion is not None)
     except (ConfigError, RuntimeError) as error:
         code = exit_code(error, describe(cfgs))
         if code is None:
             raise
         sys.exit(code)  # nothing is written
+    if args.motion is not None:
+        io.write_table(args.motion, pd.concat([m for _, m in results], ignore_index=True))
     documents = [OmegaConf.to_container(cfg, resolve=True) for cfg in cfgs]
     io.write_text(config_path(args.output), yaml.safe_dump_all(documents, sort_keys=False))
-    table = pd.concat(tables, ignore_index=True)
+    table = pd.concat([t for t, _ in results], ignore_index=True)
     io.write_table(args.output, table)
     log.info("%d rows -> %s in %.1f s", len(table), args.output, time.perf_counter() - start)
 

@@ -15,7 +15,7 @@ import logging
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
@@ -73,6 +73,7 @@ class TrialConfig:
     trials: ChunkConfig = field(default_factory=ChunkConfig)
     threads: int = 1
     output: str = "trial.parquet"
+    motion: Optional[str] = None  # noqa: UP045  (OmegaConf 2.3 reads Optional, not "str | None")
     progress: bool = True
 
     def __post_init__(self) -> None:

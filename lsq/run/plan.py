@@ -813,6 +813,17 @@ class Plan:
             },
         }
 
+    def recording_experiments(self) -> list[str]:
+        """Return the experiments whose trial jobs also record every trial's last episode:
+        those whose analysis shows motion (``trajectories``), tuning experiments aside
+        (their candidates are summarised in the selection table instead)."""
+        tuning = set(self.tuning_experiments())
+        return [
+            name
+            for name in self.experiments
+            if self.analysis_spec(name).trajectories and name not in tuning
+        ]
+
     def robustness_experiments(self) -> list[str]:
         """Return the experiments with a ``robustness`` block (lsq.analysis.robustness)."""
         return [name for name, e in self.experiments.items() if "robustness" in e.spec]

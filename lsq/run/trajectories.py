@@ -1,16 +1,21 @@
-"""Re-simulate chosen trials of a giant-swing experiment and record their motion.
+"""The chosen trials' motion of a giant-swing experiment, and a re-simulation that checks it.
 
-    python -m lsq.run.trajectories --table results/tables/swing.parquet \
+    python -m lsq.run.trajectories --motion results/trials/swing/*/*/chunk-*.motion.parquet \
+        --table results/tables/swing.parquet \
         --conditions results/tables/swing.conditions.yaml \
-        --trials results/stats/swing/trials.csv --condition ls_q \
-        --output results/trajectories/swing/ls_q.parquet
+        --trials results/stats/swing/trials.csv --output results/trajectories/swing.parquet
 
-A trial's numbers depend only on its config and seed (:mod:`lsq.seeding`), so running
-it again alone reproduces it exactly; this module checks that (the re-run's episode
-rewards must equal the table's) and records the last episode step by step.  Chosen
-per condition: the typical trial (median final reward) and the most stagnant trial.
-The pipeline runs one job per condition (``--condition``), so the re-simulations, which
-come last in the DAG, share the cores.
+The experiment's trial jobs record the last learning episode of every trial, step by step
+(``motion=`` of ``lsq.run.trial``, ``--motion`` of ``lsq.run.batch``).  Chosen per
+condition: the typical trial (median final reward) and the most stagnant trial; their
+rows, with their ``role``, are the output.
+
+A trial's numbers depend only on its config and seed (:mod:`lsq.seeding`), so running it
+again alone reproduces it exactly.  Every run checks that on one trial: the first
+condition's typical trial is re-simulated alone from its resolved config, and its episode
+rewards must equal the table's and its recorded episode the motion's, bit for bit
+(``ReproductionError`` otherwise, and nothing is written).  One trial, not every chosen
+one: a paper-scale re-simulation costs about 20 s a trial (docs/design.md).
 """
 
 from __future__ import annotations
@@ -26,9 +31,11 @@ from lsq.analysis.stats import typical_trials
 from lsq.run.config import compose, to_trial
 from lsq.td import learn
 
+LABELS = ("problem", "condition", "role")
+
 
 class ReproductionError(RuntimeError):
-    """A re-simulated trial did not reproduce the results table."""
+    """A re-simulated trial did not reproduce the results table or the recorded motion."""
 
 
 def choose(per_trial: pd.DataFrame) -> pd.DataFrame:
@@ -71,50 +78,77 @@ def resimulate(cfg: dict, trials: list[int], expected: pd.DataFrame) -> pd.DataF
     return result.trajectories
 
 
-def _value(value) -> str:
-    from lsq.run.plan import format_value
+def chosen_motion(motion: pd.DataFrame, chosen: pd.DataFrame, problem: str) -> pd.DataFrame:
+    """Return the recorded rows of the ``chosen`` (condition, trial, role) of ``problem``,
+    each with its role; a chosen trial missing from ``motion`` is an error naming it."""
+    frames = []
+    for row in chosen.itertuples():
+        rows = motion[
+            (motion["problem"] == problem)
+            & (motion["condition"] == row.condition)
+            & (motion["trial"] == row.trial)
+        ]
+        if rows.empty:
+            raise ValueError(
+                f"the recorded motion holds no trial {row.trial} of condition "
+                f"{row.condition!r} (problem {problem!r}): re-run its trial job"
+            )
+        frames.append(rows.assign(role=row.role))
+    return pd.concat(frames, ignore_index=True)
 
-    return "null" if value is None else format_value(value)
+
+def check_reproduction(config: dict, table: pd.DataFrame, recorded: pd.DataFrame) -> None:
+    """Re-simulate the one trial of ``recorded`` (its rows of one problem and condition)
+    alone from ``config``; raise ReproductionError unless its episode rewards equal
+    ``table``'s and its last episode ``recorded``'s, column by column, bit for bit."""
+    problem, condition, trial = (recorded[k].iloc[0] for k in ("problem", "condition", "trial"))
+    expected = table[
+        (table["problem"] == problem)
+        & (table["condition"] == condition)
+        & (table["trial"] == trial)
+    ]
+    again = resimulate(config, [int(trial)], expected)
+    mine = recorded[again.columns].reset_index(drop=True)
+    for column in again.columns:
+        if not np.array_equal(again[column].to_numpy(), mine[column].to_numpy()):
+            raise ReproductionError(
+                f"trial {trial} of {condition!r} re-simulated alone differs from its recorded "
+                f"motion in {column!r}"
+            )
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Command line: record the chosen trials' motion."""
+    """Command line: pick the chosen trials' motion, check one trial by re-simulation, save."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--motion", nargs="+", required=True, help="the trial jobs' motion")
     parser.add_argument("--table", required=True)
     parser.add_argument("--conditions", required=True)
     parser.add_argument("--trials", required=True)
-    parser.add_argument("--condition", help="only this condition (default: every one)")
     parser.add_argument("--output", required=True)
     args = parser.parse_args(argv)
+    motion = pd.concat([io.read_table(path) for path in args.motion], ignore_index=True)
     table = io.read_table(args.table)
     with open(args.conditions) as handle:
         configs = yaml.safe_load(handle)
     per_trial = pd.read_csv(args.trials)
     problem = per_trial["problem"].iloc[0]
     per_trial = per_trial[per_trial["problem"] == problem]
-    if args.condition is not None:
-        known = list(dict.fromkeys(per_trial["condition"]))
-        if args.condition not in known:
-            parser.error(f"--condition {args.condition!r} is not in {args.trials}: {known}")
-        per_trial = per_trial[per_trial["condition"] == args.condition]
-    frames = []
-    chosen = choose(per_trial)
-    for condition, roles in chosen.groupby("condition", sort=False):
-        trials = sorted(set(roles["trial"]))
-        expected = table[
-            (table["problem"] == problem)
-            & (table["condition"] == condition)
-            & table["trial"].isin(trials)
-        ]
-        trajectories = resimulate(configs[problem][condition], trials, expected)
-        for row in roles.itertuples():
-            frames.append(
-                trajectories[trajectories["trial"] == row.trial].assign(
-                    problem=problem, condition=condition, role=row.role
-                )
-            )
-    io.write_table(args.output, pd.concat(frames, ignore_index=True))
-    print(f"{len(frames)} trajectories -> {args.output}")
+    try:
+        picked = chosen_motion(motion, choose(per_trial), problem)
+    except ValueError as error:
+        parser.error(str(error))
+    first = picked[picked["role"] == "typical"]
+    first = first[first["condition"] == first["condition"].iloc[0]]
+    check_reproduction(configs[problem][first["condition"].iloc[0]], table, first)
+    columns = [c for c in picked.columns if c not in ("experiment", "seed", *LABELS)]
+    io.write_table(args.output, picked[[*columns, *LABELS]])
+    print(f"{picked.groupby(['condition', 'role']).ngroups} trajectories -> {args.output}")
+
+
+def _value(value) -> str:
+    from lsq.run.plan import format_value
+
+    return "null" if value is None else format_value(value)
 
 
 if __name__ == "__main__":

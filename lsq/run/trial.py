@@ -4,7 +4,9 @@
         output=results/trials/demo.parquet
 
 It writes one tidy table (Parquet) and, beside it, the resolved config (same name,
-``.yaml``).  Both are written atomically, so an interrupted run leaves nothing behind.
+``.yaml``); with ``motion=PATH`` (a lockstep task), also the last learning episode of
+every trial, step by step (``lsq.run.trajectories`` picks the figures' trials from it).
+Each is written atomically, so an interrupted run leaves nothing behind.
 """
 
 from __future__ import annotations
@@ -67,8 +69,17 @@ def run_many(cfgs: list[DictConfig]) -> list[pd.DataFrame]:
     simulator stacks chunks that can share one vectorised simulation); each chunk's
     table is the same as when it runs alone.
     """
+    return [table for table, _ in simulate_many(cfgs)]
+
+
+def simulate_many(
+    cfgs: list[DictConfig], *, record_last: bool = False
+) -> list[tuple[pd.DataFrame, pd.DataFrame | None]]:
+    """``run_many``, each chunk's table with its recorded motion: with ``record_last``, the
+    last learning episode of every trial, step by step, labelled as the table (a lockstep
+    task's simulator's ``run_chunks_recorded``; ``lsq.td.learn``), else None."""
     trials = [lsq_config.to_trial(cfg) for cfg in cfgs]
-    tables: list[pd.DataFrame | None] = [None] * len(trials)
+    results: list[tuple | None] = [None] * len(trials)
     for name in dict.fromkeys(trial.task.name for trial in trials):
         simulator = importlib.import_module(registry.task(name).simulator)
         mine = [i for i, trial in enumerate(trials) if trial.task.name == name]
@@ -76,13 +87,20 @@ def run_many(cfgs: list[DictConfig]) -> list[pd.DataFrame]:
         kwargs = {"progress": trials[mine[0]].progress}
         if registry.task(name).threaded:
             kwargs["threads"] = trials[mine[0]].threads
-        if hasattr(simulator, "run_chunks"):
-            results = simulator.run_chunks(items, **kwargs)
+        if record_last:
+            if not hasattr(simulator, "run_chunks_recorded"):
+                raise ConfigError(f"task={name!r} records no motion (its simulator cannot)")
+            pairs = [
+                (r.episodes, r.trajectories) for r in simulator.run_chunks_recorded(items, **kwargs)
+            ]
+        elif hasattr(simulator, "run_chunks"):
+            pairs = [(table, None) for table in simulator.run_chunks(items, **kwargs)]
         else:
-            results = [simulator.run_chunk(*item, **kwargs) for item in items]
-        for i, table in zip(mine, results, strict=True):
-            tables[i] = labelled(table, trials[i])
-    return tables
+            pairs = [(simulator.run_chunk(*item, **kwargs), None) for item in items]
+        for i, (table, motion) in zip(mine, pairs, strict=True):
+            motion = None if motion is None else labelled(motion, trials[i])
+            results[i] = (labelled(table, trials[i]), motion)
+    return results
 
 
 def chunk_of(trial) -> tuple:
@@ -100,8 +118,11 @@ def labelled(table: pd.DataFrame, trial) -> pd.DataFrame:
     return table
 
 
-def save(cfg: DictConfig, table: pd.DataFrame) -> None:
-    """Write the table and its resolved config beside it, each atomically."""
+def save(cfg: DictConfig, table: pd.DataFrame, motion: pd.DataFrame | None = None) -> None:
+    """Write the recorded motion (``cfg.motion``), the resolved config and the table, each
+    atomically."""
+    if cfg.motion is not None:
+        io.write_table(cfg.motion, motion)
     io.write_text(config_path(cfg.output), OmegaConf.to_yaml(cfg, resolve=True))
     io.write_table(cfg.output, table)
 
@@ -141,13 +162,13 @@ def main(cfg: DictConfig) -> None:
     """Entry point: simulate, then save."""
     start = time.perf_counter()
     try:
-        table = run(cfg)
+        [(table, motion)] = simulate_many([cfg], record_last=cfg.motion is not None)
     except (ConfigError, RuntimeError) as error:
         code = exit_code(error, describe([cfg]))
         if code is None:
             raise
         sys.exit(code)  # nothing is written
-    save(cfg, table)
+    save(cfg, table, motion)
     log.info("%d rows -> %s in %.1f s", len(table), cfg.output, time.perf_counter() - start)
 
 

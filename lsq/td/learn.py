@@ -105,12 +105,22 @@ def run_chunks(
     Items with equal task configs run stacked in one engine, one agent config per trial,
     whatever their agents (``lsq.td.agents.StackedAgents``).
     """
+    results = run_chunks_recorded(items, threads=threads, progress=progress, record_last=False)
+    return [result.episodes for result in results]
+
+
+def run_chunks_recorded(
+    items: list[tuple], *, threads: int = 1, progress: bool = False, record_last: bool = True
+) -> list[ChunkResult]:
+    """``run_chunks``, each item's result a ``ChunkResult``; with ``record_last``, its
+    ``trajectories`` hold the last learning episode of every one of its trials, step by
+    step (the rows a re-simulation of those trials alone records: ``simulate``)."""
     groups: dict[str, list[int]] = {}
     for i, (task, _, seeds, trial_ids) in enumerate(items):
         if len(seeds) != len(trial_ids):
             raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
         groups.setdefault(repr(task), []).append(i)
-    tables: list[pd.DataFrame | None] = [None] * len(items)
+    results: list[ChunkResult | None] = [None] * len(items)
     for members in groups.values():
         agents, seeds, trial_ids, sizes = [], [], [], []
         for i in members:
@@ -120,11 +130,20 @@ def run_chunks(
             trial_ids += list(ids)
             sizes.append(len(ids))
         task = items[members[0]][0]
-        table = simulate(task, agents, seeds, trial_ids, threads=threads, progress=progress)
-        rows = np.cumsum([0, *sizes]) * task.episodes
-        for i, start, stop in zip(members, rows[:-1], rows[1:], strict=True):
-            tables[i] = table.episodes.iloc[start:stop].reset_index(drop=True)
-    return tables
+        result = simulate(
+            task, agents, seeds, trial_ids, threads=threads, progress=progress,
+            record_rows=range(len(trial_ids)) if record_last else (),
+            record_episodes=[task.episodes - 1] if record_last else (),
+        )  # fmt: skip
+        starts = np.cumsum([0, *sizes])
+        for i, start, stop in zip(members, starts[:-1], starts[1:], strict=True):
+            episodes = result.episodes.iloc[start * task.episodes : stop * task.episodes]
+            motion = None
+            if record_last:
+                mine = result.trajectories["row"].between(start, stop - 1)
+                motion = result.trajectories[mine].drop(columns="row").reset_index(drop=True)
+            results[i] = ChunkResult(episodes.reset_index(drop=True), motion)
+    return results
 
 
 def simulate(
@@ -137,10 +156,15 @@ def simulate(
     progress: bool = False,
     record_trials: Sequence[int] = (),
     record_episodes: Sequence[int] = (),
+    record_rows: Sequence[int] = (),
     engine: LockstepEngine | None = None,
 ) -> ChunkResult:
     """Return the per-episode table and, for ``record_trials`` (global ids) x
     ``record_episodes`` (0-based), their step-by-step trajectories.
+
+    ``record_rows``: the trials to record by their position in the chunk instead (for
+    stacked chunks, whose trial ids repeat); their trajectories then carry a ``row``
+    column, that position.
 
     ``task``: a lockstep domain's task config (``lsq.engine.DOMAINS``).
     ``agent``: one config for every trial, or one per trial (see ``lsq.td.agents``).
@@ -166,11 +190,17 @@ def simulate(
         raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
     if record_trials and len(set(trial_ids)) < len(trial_ids):
         raise ValueError("record_trials needs distinct trial ids (not stacked chunks)")
+    if record_trials and len(record_rows):
+        raise ValueError("name the trials to record by record_trials or record_rows, not both")
     unknown = sorted(set(record_trials) - set(trial_ids))
     if unknown:
         raise ValueError(f"record_trials {unknown} are not in this chunk's trials")
+    outside = sorted(set(record_rows) - set(range(len(trial_ids))))
+    if outside:
+        raise ValueError(f"record_rows {outside} are not rows of this chunk of {len(trial_ids)}")
+    rows = list(record_rows) or [trial_ids.index(t) for t in record_trials]
     recorder = TrajectoryRecorder(
-        [trial_ids.index(t) for t in record_trials], trial_ids, set(record_episodes)
+        rows, trial_ids, set(record_episodes), with_row=bool(len(record_rows))
     )
     if engine is None:
         engine = open_engine(task, len(seeds), threads=threads)
@@ -430,10 +460,14 @@ def diverged(
 class TrajectoryRecorder:
     """Keeps the step-by-step trajectory of a few (trial, episode) pairs; cheap when idle."""
 
-    def __init__(self, local_trials: list[int], trial_ids: list[int], episodes: set[int]):
+    def __init__(
+        self, local_trials: list[int], trial_ids: list[int], episodes: set[int], *,
+        with_row: bool = False,
+    ):  # fmt: skip
         self.local_trials = np.asarray(local_trials, dtype=np.int64)
         self.trial_ids = np.asarray(trial_ids, dtype=np.int64)
         self.episodes = episodes
+        self.with_row = with_row  # add each row's position in the chunk (``row``)
         self.recording: dict[int, tuple[int, list[dict]]] = {}  # trial -> (episode, rows)
         self.frames: list[pd.DataFrame] = []
 
@@ -477,6 +511,7 @@ class TrajectoryRecorder:
             episode, buffer = self.recording[i]
             buffer.append(
                 {
+                    **({"row": i} if self.with_row else {}),
                     "trial": int(self.trial_ids[i]),
                     "episode": episode,
                     "step": int(steps[i]),
@@ -495,4 +530,5 @@ class TrajectoryRecorder:
         if not self.frames:
             return None
         table = pd.concat(self.frames, ignore_index=True)
-        return table.sort_values(["trial", "episode", "step"], kind="stable", ignore_index=True)
+        order = ["row"] if self.with_row else ["trial"]
+        return table.sort_values([*order, "episode", "step"], kind="stable", ignore_index=True)

@@ -84,23 +84,26 @@ rule calibration:
 
 rule trajectories:
     input:
+        motion=lambda w: PLAN.trial_files(w.experiment, f"{TRIAL}.motion.parquet"),
         table="results/tables/{experiment}.parquet",
         conditions="results/tables/{experiment}.conditions.yaml",
         trials="results/stats/{experiment}/trials.csv",
     output:
-        "results/trajectories/{experiment}/{condition}.parquet",
+        "results/trajectories/{experiment}.parquet",
     log:
-        "results/logs/trajectories/{experiment}/{condition}.log",
+        "results/logs/trajectories/{experiment}.log",
     benchmark:
-        "results/benchmarks/trajectories/{experiment}/{condition}.tsv"
+        "results/benchmarks/trajectories/{experiment}.tsv"
+    wildcard_constraints:
+        experiment=RECORDING_REGEX,
     priority: chain_priority
     conda:
         "../envs/lsq.yaml"
     params:
         python=PYTHON,
     shell:
-        "{params.python} -m lsq.run.trajectories --table {input.table:q} --conditions {input.conditions:q} "
-        "--trials {input.trials:q} --condition {wildcards.condition:q} "
+        "{params.python} -m lsq.run.trajectories --motion {input.motion:q} --table {input.table:q} "
+        "--conditions {input.conditions:q} --trials {input.trials:q} "
         "--output {output:q} > {log:q} 2>&1"
 
 

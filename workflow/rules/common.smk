@@ -2,15 +2,9 @@
 
 
 def trajectories_of(wildcards):
-    """The recorded motion (one file per condition), for the experiments whose figures
-    show it."""
-    experiment = wildcards.experiment
-    # a tuning experiment's candidates are summarised in its selection table instead
-    if PLAN.analysis_spec(experiment).trajectories and experiment not in PLAN.tuning_experiments():
-        conditions = PLAN.experiments[experiment].conditions
-        return {
-            "trajectories": [f"results/trajectories/{experiment}/{c}.parquet" for c in conditions]
-        }
+    """The chosen trials' recorded motion, for the experiments whose figures show it."""
+    if wildcards.experiment in RECORDING:
+        return {"trajectories": [f"results/trajectories/{wildcards.experiment}.parquet"]}
     return {}
 
 

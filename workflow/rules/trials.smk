@@ -4,8 +4,9 @@
 
 
 # A batch-NNN problem directory or a stack-NNN condition directory (never a problem's or a
-# condition's name: lsq.run.plan refuses those) is a batch job.
-ruleorder: trial_batch > trial
+# condition's name: lsq.run.plan refuses those) is a batch job; an experiment whose figures
+# show motion (RECORDING) runs the recording variants of both rules.
+ruleorder: trial_batch_recorded > trial_recorded > trial_batch > trial
 
 
 rule trial:
@@ -27,9 +28,23 @@ rule trial:
         overrides=lambda w: PLAN.trial_overrides(
             PLAN.chunk(w.experiment, w.problem, w.condition, w.chunk), chunk_selection(w)
         ),
+        motion=lambda w, output: (
+            f"motion={shlex.quote(output.motion)}" if "motion" in output.keys() else ""
+        ),
     shell:
         "{params.python} -m lsq.run.trial {params.overrides:q} threads={threads} "
-        "output={output.table:q} > {log:q} 2>&1"
+        "output={output.table:q} {params.motion} > {log:q} 2>&1"
+
+
+# The trial jobs of an experiment whose figures show motion also write every trial's last
+# learning episode, step by step (lsq.run.trajectories picks the chosen trials from it).
+use rule trial as trial_recorded with:
+    output:
+        table=f"{TRIAL}.parquet",
+        config=f"{TRIAL}.yaml",
+        motion=f"{TRIAL}.motion.parquet",
+    wildcard_constraints:
+        experiment=RECORDING_REGEX,
 
 
 rule trial_batch:
@@ -56,9 +71,22 @@ rule trial_batch:
                 PLAN.chunk(w.experiment, w.problem, w.condition, w.chunk), chunk_selection(w)
             )
         ],
+        motion=lambda w, output: (
+            f"--motion {shlex.quote(output.motion)}" if "motion" in output.keys() else ""
+        ),
     shell:
         "{params.python} -m lsq.run.batch {params.problems:q} --threads {threads} "
-        "--output {output.table:q} > {log:q} 2>&1"
+        "--output {output.table:q} {params.motion} > {log:q} 2>&1"
+
+
+use rule trial_batch as trial_batch_recorded with:
+    output:
+        table=f"{TRIAL}.parquet",
+        config=f"{TRIAL}.yaml",
+        motion=f"{TRIAL}.motion.parquet",
+    wildcard_constraints:
+        problem=BATCH_JOB_REGEX,
+        experiment=RECORDING_REGEX,
 
 
 rule table:

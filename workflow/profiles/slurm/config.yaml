@@ -54,6 +54,16 @@ set-resources:
     runtime: 60
     mem_mb: 4000
     cpus_per_task: 1
+  # the same jobs of an experiment that also records its trials' last episode (the giant
+  # swing's main experiment; about 0.4 GB at paper scale)
+  trial_recorded:
+    runtime: 60
+    mem_mb: 4000
+    cpus_per_task: 1
+  trial_batch_recorded:
+    runtime: 60
+    mem_mb: 4000
+    cpus_per_task: 1
   figures:
     runtime: 30
     mem_mb: 3000
