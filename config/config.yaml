@@ -242,16 +242,21 @@ experiments:
         chunk: 3
         trial: [task.episodes=4]
         problems: [default, no_velocity_sign]
-      # 26 trials (the power calculation above) x 20 episodes (+1 greedy) on six domains
-      # (hands_state runs at no scale: add it here): 54 specifications x 26 paired trials;
-      # stacked: a domain's 11 conditions x 26 trials x 21 episodes took 46.2 us per
-      # trial-step in one engine against 60.7 in an engine each (docs/performance.md)
+      # 26 trials (the power calculation above) x 20 episodes (+1 greedy) on five domains:
+      # 45 specifications x 26 paired trials.  hard and hands_state run at no scale (add
+      # them here): hard is the domain the calibration rejected before any robustness run
+      # (criterion 5: epsilon-greedy Q-learning learns no sustained giant swing on it;
+      # docs/giant_swing.md), not a specification of the task the claims are judged on,
+      # and at 20 implicitfast steps per control step it cost 1.55 x a domain of the
+      # default physics (448 s of job wall; docs/design.md, "How many trials").  Stacked:
+      # a domain's 11 conditions x 26 trials x 21 episodes took 46.2 us per trial-step in
+      # one engine against 60.7 in an engine each (docs/performance.md)
       paper:
         stack: true
         trials: 26
         chunk: 26
         trial: [task.episodes=20]
-        problems: [default, bins6, bins24, no_velocity_sign, reward_rotation, hard]
+        problems: [default, bins6, bins24, no_velocity_sign, reward_rotation]
 
   swing_sensitivity:
     description: >-
@@ -260,8 +265,10 @@ experiments:
     analysis: swing_sensitivity
     seed: 20130202
     target: ls_q
-    # three grid points per job, stacked in one engine (docs/performance.md)
-    batch: 3
+    # the whole grid in one job; at paper scale both conditions in one engine too (180
+    # trials: a giant-swing engine of 30 paid 51-60 us per trial-step, one of 100 or
+    # more 46-49; docs/performance.md)
+    batch: all
     # 40 episodes: the main experiment's curves are within about 10% of their plateau by
     # then, and the paper-scale DAG has to fit its budget on 2 cores (docs/performance.md)
     trial: [task=giant_swing, task.episodes=40]
@@ -285,7 +292,7 @@ experiments:
         trial: [task.episodes=15]
         problems: [alpha0.05_gamma0.8, alpha0.1_gamma0.9, alpha0.3_gamma0.95]
       # 30 episodes at paper scale (the paper DAG's budget; docs/performance.md)
-      paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
+      paper: {trials: 10, chunk: 10, trial: [task.episodes=30], stack: true}
 
   swing_bins:
     description: >-
@@ -310,7 +317,7 @@ experiments:
         problems: [bar_angle_bins6, bar_angle_bins12]
       quick: {trials: 3, chunk: 3, trial: [task.episodes=10], stack: true}
       # 30 episodes at paper scale, as swing_sensitivity
-      paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
+      paper: {trials: 10, chunk: 10, trial: [task.episodes=30], stack: true}
 
   acrobot:
     description: >-
@@ -366,9 +373,10 @@ experiments:
       # quick scale: a look at the whole pipeline within its 5-min budget, not a result
       quick: {trials: 4, chunk: 4, trial: [task.episodes=10], stack: true}
       # 26 trials by the power rule of the giant swing's main experiment (13 tests per
-      # metric); stacked at paper scale too: each step's per-step Python work is shared by
-      # the trials of all eight (separate / stacked 1.45 on the tuned four, docs/performance.md)
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=300], stack: true}
+      # metric); at paper scale all eight in one engine, which waits for the tuning: on
+      # this task a step is mostly per-step Python work, shared by every trial (an engine
+      # of 104 trials paid 15-16 us per trial-step; docs/performance.md)
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=300], stack: all}
 
   acrobot_v1_sensitivity:
     description: >-
@@ -404,7 +412,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=4]
         problems: [alpha0.05_gamma0.8, alpha0.1_gamma0.9, alpha0.3_gamma0.95]
-      paper: {trials: 10, chunk: 10}
+      paper: {trials: 10, chunk: 10, stack: true}
 
   acrobot_v1_bins:
     description: >-
@@ -438,7 +446,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=4]
         problems: [bins5, bins7]
-      paper: {trials: 10, chunk: 10}
+      paper: {trials: 10, chunk: 10, stack: true}
 
   acrobot_v1_tuning:
     description: >-
@@ -447,7 +455,9 @@ experiments:
     analysis: task_tuning
     seed: 20130490
     trial: [task=acrobot_v1]
-    tuning: {select: *tuning_rule, stack: true, groups: *tuning_groups}
+    # every group's candidates in one engine (240 trials at paper scale): per-step
+    # overhead, as acrobot_v1's stack
+    tuning: {select: *tuning_rule, stack: all, groups: *tuning_groups}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=100]}
       quick: {trials: 2, chunk: 2, trial: [task.episodes=8], stack: true}
@@ -495,10 +505,11 @@ experiments:
         problems: [default, bins5]
         stack: true
       quick: {trials: 3, chunk: 3, trial: [task.episodes=4], problems: [default, bins5], stack: true}
-      # 26 trials (the power calculation) x 150 episodes, its tuning's length; stacked
-      # (9 readings in one engine, the tuned two in another): separate / stacked 1.78
-      # at 11 conditions x 26 trials x 30 episodes (docs/performance.md)
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=150], stack: true}
+      # 26 trials (the power calculation) x 150 episodes, its tuning's length; the 11
+      # conditions in one engine per state variant (286 trials; it waits for the
+      # tuning): 11 conditions x 26 trials x 30 episodes cost 8.8 us per trial-step in one
+      # engine against 23.9 at 5 trials each (docs/performance.md)
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=150], stack: all}
 
   cartpole:
     description: >-
@@ -523,10 +534,9 @@ experiments:
     scales:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=200]}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=4], stack: true}
-      # 26 trials by the power rule of the giant swing's main experiment; stacked at paper
-      # scale too, as Acrobot-v1: the same tables in two jobs (about 5% less CPU over a
-      # whole run than a job per condition; docs/performance.md)
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=60], stack: true}
+      # 26 trials by the power rule of the giant swing's main experiment; all eight in
+      # one engine at paper scale, as Acrobot-v1 (the same tables in one job)
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=60], stack: all}
 
   cartpole_sensitivity:
     description: >-
@@ -556,7 +566,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=2]
         problems: [alpha0.05_gamma0.8, alpha0.1_gamma0.9, alpha0.3_gamma0.95]
-      paper: {trials: 10, chunk: 10}
+      paper: {trials: 10, chunk: 10, stack: true}
 
   cartpole_bins:
     description: >-
@@ -586,7 +596,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=2]
         problems: [angle_bins6, angle_bins24]
-      paper: {trials: 10, chunk: 10}
+      paper: {trials: 10, chunk: 10, stack: true}
 
   cartpole_tuning:
     description: >-
@@ -595,7 +605,7 @@ experiments:
     analysis: task_tuning
     seed: 20130590
     trial: [task=cartpole]
-    tuning: {select: *tuning_rule, stack: true, groups: *tuning_groups}
+    tuning: {select: *tuning_rule, stack: all, groups: *tuning_groups}  # as acrobot_v1_tuning
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
       quick: {trials: 2, chunk: 2, trial: [task.episodes=3], stack: true}
@@ -646,9 +656,9 @@ experiments:
         stack: true
       quick:
         {trials: 3, chunk: 3, trial: [task.episodes=3], problems: [default, no_velocity_sign], stack: true}
-      # 26 trials (the power calculation) x 40 episodes, its tuning's length; stacked, as
-      # the cartpole's main experiment
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=40], stack: true}
+      # 26 trials (the power calculation) x 40 episodes, its tuning's length; the 11
+      # conditions in one engine per state variant, as acrobot_v1_robustness
+      paper: {trials: 26, chunk: 26, trial: [task.episodes=40], stack: all}
 
   gym_cartpole:
     description: >-

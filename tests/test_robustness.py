@@ -304,12 +304,12 @@ def robust_config(config: dict, **change) -> dict:
 def test_shipped_robustness_experiment_has_every_reconstruction_on_the_issues_domains(config):
     paper = Plan(config, "paper", validate=False)
     experiment = paper.experiments["swing_robustness"]
-    # issue 11's five domains and issue 12's giant_swing_hard; hands_state is declared, at
-    # no scale (the 40-minute budget)
+    # the task's state and reward variants; the pre-recalibration domain (hard) and the
+    # hands' state are declared and run at no scale (docs/design.md, "Which variants run")
     assert set(experiment.problems) == {
-        "default", "bins6", "bins24", "no_velocity_sign", "reward_rotation", "hard"
+        "default", "bins6", "bins24", "no_velocity_sign", "reward_rotation"
     }  # fmt: skip
-    assert "hands_state" in config["experiments"]["swing_robustness"]["problems"]
+    assert {"hard", "hands_state"} <= set(config["experiments"]["swing_robustness"]["problems"])
     spec = paper.robustness_spec("swing_robustness")
     assert len(spec["variants"]) == 9
     assert all(experiment.tuned[b][0] == "swing_tuning" for b in spec["baselines"])

@@ -245,12 +245,51 @@ def test_a_condition_may_not_take_a_stack_directory_name(config):
         Plan(bad, "smoke", validate=False)
 
 
-def test_stack_must_be_a_boolean(config, schema):
+def test_a_stack_of_all_runs_every_condition_in_one_job_that_waits_for_the_tuning(config):
+    """``stack: all``: one job of every condition, each with the overrides it has alone,
+    waiting for the one tuning its tuned conditions take; two tunings are refused."""
+    stacked = Plan(stacked_config(config, "swing", "smoke", "all"), "smoke", validate=False)
+    alone = Plan(stacked_config(config, "swing", "smoke", False), "smoke", validate=False)
+    experiment = stacked.experiments["swing"]
+    [chunk] = experiment.chunks()
+    assert (chunk.condition, chunk.conditions) == ("stack-000", tuple(experiment.conditions))
+    assert stacked.tuning_of(chunk) == "swing_tuning"
+    selection = {group: [f"agent={group}"] for group in ("q_egreedy", "q_softmax", "ls_q", "ucb_q")}
+    assert stacked.problem_overrides(chunk, selection) == [
+        alone.trial_overrides(alone.chunk("swing", "default", name, "chunk-000"), selection)
+        for name in chunk.conditions
+    ]
+    two = stacked_config(config, "swing", "smoke", "all")
+    two["experiments"]["swing"]["conditions"]["q_egreedy_cartpole"] = {
+        "tuned": "cartpole_tuning", "group": "q_egreedy"
+    }  # fmt: skip
+    with pytest.raises(
+        ConfigError,
+        match=r"experiments.swing: stack: all .* not \['cartpole_tuning', 'swing_tuning'\]",
+    ):
+        Plan(two, "smoke", validate=False).experiments["swing"].chunks()
+
+
+def test_a_tuning_stack_of_all_runs_every_groups_candidates_in_one_job(config):
+    plan = Plan(tuning_config(config, stack="all"), "smoke", validate=False)
+    experiment = plan.experiments["swing_tuning"]
+    [chunk] = experiment.chunks()
+    every = tuple(c for names in experiment.tuning_groups.values() for c in names)
+    assert (chunk.condition, chunk.conditions) == ("stack-000", every) and len(every) == 24
+    single = Plan(tuning_config(config, stack=False), "smoke", validate=False)
+    assert plan.problem_overrides(chunk) == [
+        single.trial_overrides(single.chunk("swing_tuning", "default", name, "chunk-000"))
+        for name in every
+    ]
+
+
+def test_a_tuning_stack_must_be_a_boolean_or_all(config, schema):
     import jsonschema
 
     with pytest.raises(jsonschema.ValidationError) as error:
         jsonschema.validate(tuning_config(config, stack="groups"), schema)
     assert list(error.value.absolute_path)[-1] == "stack"
+    jsonschema.validate(tuning_config(config, stack="all"), schema)  # the one word it takes
 
 
 def stacked_config(config: dict, experiment: str, scale: str, stack: bool) -> dict:
@@ -296,9 +335,10 @@ def test_a_stack_of_one_condition_keeps_its_name(config):
     assert [(c.condition, c.batched) for c in chunks] == [("q_egreedy", False)]
 
 
-def test_a_sizes_stack_must_be_a_boolean(config, schema):
+def test_a_sizes_stack_must_be_a_boolean_or_all(config, schema):
     import jsonschema
 
     with pytest.raises(jsonschema.ValidationError) as error:
         jsonschema.validate(stacked_config(config, "swing", "quick", "yes"), schema)
     assert list(error.value.absolute_path)[-2:] == ["quick", "stack"]
+    jsonschema.validate(stacked_config(config, "swing", "quick", "all"), schema)

@@ -368,14 +368,16 @@ class Experiment:
         return {f"batch-{g:03d}": tuple(names[s : s + self.batch]) for g, s in enumerate(starts)}
 
     @property
-    def stacks_tuning(self) -> bool:
-        """Return whether each tuning group's candidates run in one job (``tuning.stack``)."""
-        return bool(self.spec.get("tuning", {}).get("stack", False))
+    def stacks_tuning(self) -> bool | str:
+        """Return whether each tuning group's candidates run in one job (``tuning.stack``:
+        true), or every group's in one (``"all"``)."""
+        return self.spec.get("tuning", {}).get("stack", False)
 
     @property
-    def stacks_conditions(self) -> bool:
-        """Return whether this scale runs the conditions together (the size's ``stack``)."""
-        return bool(self.size.get("stack", False))
+    def stacks_conditions(self) -> bool | str:
+        """Return whether this scale runs the conditions together (the size's ``stack``:
+        true, the untuned apart from the tuned; ``"all"``, every one in one job)."""
+        return self.size.get("stack", False)
 
     def condition_groups(self) -> dict[str, tuple[str, ...]]:
         """Return the conditions of each job's condition directory: one each, or stacks
@@ -383,14 +385,28 @@ class Experiment:
 
         With the scale's ``stack``, the conditions run together, one job for the untuned
         ones and one per tuning experiment for the tuned ones (they wait for its
-        selection); with ``tuning.stack``, one job per tuning group's candidates (the other
-        conditions keep a job each).  A stack of one condition keeps the condition's name.
+        selection); with ``stack: all``, every condition in one job, which waits for the
+        selection (an engine whose per-step overhead outweighs its physics, Acrobot-v1's,
+        steps 572 trials at 0.73 x the cost per trial-step of 286: docs/performance.md);
+        with ``tuning.stack``, one job per tuning group's candidates, or with ``all`` one
+        for every group's (the other conditions keep a job each).  A stack of one
+        condition keeps the condition's name.
         """
-        if self.stacks_conditions:
+        if self.stacks_conditions == "all":
+            sources = {self.tuned[c][0] for c in self.conditions if c in self.tuned}
+            if len(sources) > 1:
+                raise ConfigError(
+                    f"experiments.{self.name}: stack: all puts every condition in one job, "
+                    f"which can wait for one tuning experiment's selection, not {sorted(sources)}"
+                )
+            groups = [list(self.conditions)]
+        elif self.stacks_conditions:
             sources: dict[str | None, list[str]] = {}
             for name in self.conditions:
                 sources.setdefault(self.tuned.get(name, (None,))[0], []).append(name)
             groups = [sources.pop(None, []), *sources.values()]
+        elif self.stacks_tuning == "all":
+            groups = [[c for names in self.tuning_groups.values() for c in names]]
         elif self.stacks_tuning:
             groups = list(self.tuning_groups.values())
         else:

@@ -55,10 +55,10 @@ $defs:
               additionalProperties: {type: array, minItems: 1}
             candidates: {$ref: "#/$defs/named_overrides"}
       stack:
-        type: boolean
+        anyOf: [{type: boolean}, {const: all}]
         description: >-
-          run each group's candidates in one job (directory stack-NNN): the engine steps
-          those that differ only in numbers together (lsq.td.learn.run_chunks)
+          run each group's candidates in one job (directory stack-NNN), or with "all"
+          every group's in one: the engine steps them together (lsq.td.learn.run_chunks)
   scale_size:
     description: >-
       the experiment's size at this scale, or null: it does not run at this scale (no
@@ -78,11 +78,12 @@ $defs:
         items: {$ref: "#/$defs/name"}
         description: run only these problems at this scale (default all)
       stack:
-        type: boolean
+        anyOf: [{type: boolean}, {const: all}]
         description: >-
           run the conditions together at this scale: one job for the untuned ones, one per
-          tuning experiment for the tuned ones (directories stack-NNN); the same numbers,
-          fewer start-ups
+          tuning experiment for the tuned ones (directories stack-NNN), or with "all" every
+          condition in one job (it waits for the tuning); the same numbers, fewer
+          start-ups and a per-step overhead shared by more trials
 properties:
   scale:
     enum: [smoke, quick, paper]
