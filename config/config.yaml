@@ -144,11 +144,10 @@ experiments:
       # the rule, declared before anything runs: the best mean learning reward (mean
       # reward over the learning episodes, a summary of lsq.analysis.stats) over the tuning trials
       select: &tuning_rule {metric: learning_reward}
-      # one job per group: its candidates run in one process, and those that differ only
-      # in numbers in one engine (lsq.td.learn.run_chunks), sharing its per-step overhead
-      # (a 10-trial job paid 46 us of CPU per trial-step, a 50-trial one 36); 7 engines
-      # and 4 jobs, not 24 (docs/performance.md)
-      stack: true
+      # every group's candidates in one job and one engine (lsq.td.learn.run_chunks),
+      # sharing its per-step overhead: 240 trials at paper scale (a 60-trial job of one
+      # group paid 46-58 us per trial-step; docs/performance.md)
+      stack: all
       # every task's equal tuning tries these candidates (the YAML anchor: one list)
       groups: &tuning_groups
         q_egreedy:
@@ -191,8 +190,9 @@ experiments:
     seed: 20130204
     # one greedy evaluation episode at the end (claim 3's greedy_stagnant)
     trial: [task.greedy_evaluations=1]
-    # a job per domain variant and stack (every scale stacks: the nine readings in one
-    # engine, the tuned baselines in another): 12 jobs at paper scale
+    # a job per domain variant and stack (every scale stacks: at smoke and quick scale the
+    # nine readings in one engine, the tuned baselines in another; at paper scale all
+    # eleven in one): 4 jobs at paper scale
     problems:
       default: [task=giant_swing]
       bins6: [task=giant_swing, task.bar_angle_bins=6]  # coarser bar angle
@@ -242,21 +242,20 @@ experiments:
         chunk: 3
         trial: [task.episodes=4]
         problems: [default, no_velocity_sign]
-      # 26 trials (the power calculation above) x 20 episodes (+1 greedy) on five domains:
-      # 45 specifications x 26 paired trials.  hard and hands_state run at no scale (add
-      # them here): hard is the domain the calibration rejected before any robustness run
-      # (criterion 5: epsilon-greedy Q-learning learns no sustained giant swing on it;
-      # docs/giant_swing.md), not a specification of the task the claims are judged on,
-      # and at 20 implicitfast steps per control step it cost 1.55 x a domain of the
-      # default physics (448 s of job wall; docs/design.md, "How many trials").  Stacked:
-      # a domain's 11 conditions x 26 trials x 21 episodes took 46.2 us per trial-step in
-      # one engine against 60.7 in an engine each (docs/performance.md)
+      # 26 trials (the power calculation above) x 20 episodes (+1 greedy) on the four
+      # variants of the tabular state: 36 specifications x 26 paired trials, as the
+      # standard tasks' studies vary their state alone.  reward_rotation, hard and
+      # hands_state run at no scale (add them here): a reward or a physics defines
+      # another task, not another specification of the one the claims are judged on, and
+      # hard is the domain the calibration rejected (docs/design.md, "Which variants
+      # run").  A domain's 11 conditions in one engine (286 trials, after the tuning):
+      # 46.2 us per trial-step against 60.7 in an engine each (docs/performance.md)
       paper:
-        stack: true
+        stack: all
         trials: 26
         chunk: 26
         trial: [task.episodes=20]
-        problems: [default, bins6, bins24, no_velocity_sign, reward_rotation]
+        problems: [default, bins6, bins24, no_velocity_sign]
 
   swing_sensitivity:
     description: >-
@@ -340,8 +339,9 @@ experiments:
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
       quick: {trials: 2, chunk: 2, trial: [task.episodes=3], stack: true}
-      # 20 trials x 20 episodes: enough to show a reward that never leaves 1e-11
-      paper: {trials: 20, chunk: 20, trial: [task.episodes=20]}
+      # 20 trials x 20 episodes: enough to show a reward that never leaves 1e-11; the
+      # four in one engine (one job, not four)
+      paper: {trials: 20, chunk: 20, trial: [task.episodes=20], stack: true}
 
   acrobot_v1:
     description: >-

@@ -301,15 +301,15 @@ def robust_config(config: dict, **change) -> dict:
     return config
 
 
-def test_shipped_robustness_experiment_has_every_reconstruction_on_the_issues_domains(config):
+def test_shipped_robustness_experiment_has_every_reconstruction_on_the_state_variants(config):
     paper = Plan(config, "paper", validate=False)
     experiment = paper.experiments["swing_robustness"]
-    # the task's state and reward variants; the pre-recalibration domain (hard) and the
-    # hands' state are declared and run at no scale (docs/design.md, "Which variants run")
-    assert set(experiment.problems) == {
-        "default", "bins6", "bins24", "no_velocity_sign", "reward_rotation"
-    }  # fmt: skip
-    assert {"hard", "hands_state"} <= set(config["experiments"]["swing_robustness"]["problems"])
+    # the variants of the task's tabular state; the rotation reward, the pre-recalibration
+    # domain (hard) and the hands' state are declared and run at no scale (docs/design.md,
+    # "Which variants run")
+    assert set(experiment.problems) == {"default", "bins6", "bins24", "no_velocity_sign"}
+    declared = set(config["experiments"]["swing_robustness"]["problems"])
+    assert {"reward_rotation", "hard", "hands_state"} <= declared
     spec = paper.robustness_spec("swing_robustness")
     assert len(spec["variants"]) == 9
     assert all(experiment.tuned[b][0] == "swing_tuning" for b in spec["baselines"])

@@ -209,7 +209,8 @@ def test_criterion_5_defaults_are_the_epsilon_greedy_agents():
 
 def test_stacked_tuning_runs_each_group_in_one_job(config):
     """tuning.stack: one job per group (stack-NNN), every candidate in exactly one job."""
-    experiment = Plan(config, "paper", validate=False).experiments["swing_tuning"]
+    grouped = tuning_config(config, stack=True)
+    experiment = Plan(grouped, "paper", validate=False).experiments["swing_tuning"]
     assert experiment.stacks_tuning
     chunks = experiment.chunks()
     assert [c.condition for c in chunks] == [f"stack-{g:03d}" for g in range(4)]
@@ -222,7 +223,7 @@ def test_stacked_tuning_runs_each_group_in_one_job(config):
 
 
 def test_a_stacked_job_has_each_candidates_overrides(config):
-    plan = Plan(config, "smoke", validate=False)
+    plan = Plan(tuning_config(config, stack=True), "smoke", validate=False)
     chunk = plan.chunk("swing_tuning", "default", "stack-000", "chunk-000")
     overrides = plan.problem_overrides(chunk)
     names = plan.experiments["swing_tuning"].tuning_groups["q_egreedy"]
