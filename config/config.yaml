@@ -174,7 +174,8 @@ experiments:
           grid: {agent.normalize: [global, per_state], agent.alpha: [0.05, 0.1, 0.3]}
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
-      quick: {trials: 3, chunk: 3, trial: [task.episodes=10]}
+      # quick: a look at the pipeline, not a result (its 5-min budget): 5 episodes
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=5]}
       # 30 episodes at paper scale (40 at 10 trials x 24 candidates: 480 s of a 48-min DAG)
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 
@@ -288,7 +289,7 @@ experiments:
         stack: true
         trials: 3
         chunk: 3
-        trial: [task.episodes=15]
+        trial: [task.episodes=8]
         problems: [alpha0.05_gamma0.8, alpha0.1_gamma0.9, alpha0.3_gamma0.95]
       # 30 episodes at paper scale (the paper DAG's budget; docs/performance.md)
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30], stack: true}
@@ -314,7 +315,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=3, task.episode_steps=200]
         problems: [bar_angle_bins6, bar_angle_bins12]
-      quick: {trials: 3, chunk: 3, trial: [task.episodes=10], stack: true}
+      quick: {trials: 3, chunk: 3, trial: [task.episodes=5], stack: true}
       # 30 episodes at paper scale, as swing_sensitivity
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30], stack: true}
 

@@ -151,7 +151,8 @@ def test_report_counts_every_tasks_specifications_by_cause(smoke_run):
 
 
 def test_resolved_config_is_saved_beside_every_trial_table(smoke_run):
-    tables = sorted((smoke_run / "results/trials").rglob("*.parquet"))
+    found = (smoke_run / "results/trials").rglob("*.parquet")
+    tables = sorted(p for p in found if not p.name.endswith(".motion.parquet"))
     assert tables
     for table in tables:
         # one document per problem the job simulated (several for a batch job)

@@ -58,6 +58,7 @@ STATS_TARGETS = tuple(f"results/stats/{e}/tests.csv" for e in EXPERIMENTS)
 RUN_CONFIG = "results/run/config.yaml"  # the effective config, which the report hashes
 REPORT = "paper/build/report.html"
 TRIAL = "results/trials/{experiment}/{problem}/{condition}/{chunk}.parquet"
+MOTION = ".motion.parquet"  # what a recording trial job writes beside its table
 # Chunk sizes that split every condition: bandit's 24 trials as 16 + 8, swing's 4 as 2 + 2.
 SMALL_CHUNKS = {"bandit": 16, "swing": 2}
 # After an interruption (SIGINT or SIGKILL) Snakemake refuses to start while an output of
@@ -99,7 +100,11 @@ def chunk_mtimes(workdir: Path) -> dict[Path, int]:
     root = workdir / "results" / "trials"
     if not root.is_dir():
         return {}
-    return {p.relative_to(workdir): p.stat().st_mtime_ns for p in root.rglob("chunk-*.parquet")}
+    return {
+        p.relative_to(workdir): p.stat().st_mtime_ns
+        for p in root.rglob("chunk-*.parquet")
+        if not p.name.endswith(MOTION)  # the recorded motion beside a giant-swing table
+    }
 
 
 def shared_workdir(tmp_path_factory, name: str, build) -> Path:
@@ -204,7 +209,8 @@ def test_chunk_size_and_batching_do_not_change_results(clean, chunked):
     bandit_ls = sorted((chunked / "results/trials/bandit/p0.6-0.4/ls").glob("*.parquet"))
     assert [p.name for p in bandit_ls] == ["chunk-000.parquet", "chunk-001.parquet"]
     assert pd.read_parquet(bandit_ls[-1])["trial"].unique().tolist() == list(range(16, 24))
-    assert len(list((chunked / "results/trials/swing/default/ls_q").glob("*.parquet"))) == 2
+    swing_ls_q = (chunked / "results/trials/swing/default/ls_q").glob("*.parquet")
+    assert len([p for p in swing_ls_q if not p.name.endswith(MOTION)]) == 2
     assert_same_results(clean, chunked)
 
 
@@ -308,7 +314,8 @@ def test_interrupted_runs_resume(tmp_path, clean):
 
     # Without --rerun-incomplete Snakemake lists the outputs of jobs it never saw finish.
     incomplete, dry_output = incomplete_files(workdir)
-    assert incomplete <= {p.with_suffix(s) for p in every for s in (".parquet", ".yaml")}
+    outputs = (".parquet", ".yaml", MOTION)
+    assert incomplete <= {p.with_suffix(s) for p in every for s in outputs}
     # SIGKILL left Snakemake's lock on the directory: a plain rerun would stop at it.
     assert any((workdir / ".snakemake/locks").iterdir())
     run_snakemake(workdir, "--unlock", *SMOKE)
