@@ -1,6 +1,7 @@
 # The two commands a user needs: `make reproduce` and `make test`.
 # Everything runs inside .venv, created from environment.lock (every package pinned
-# with its hashes, installed with pip --require-hashes).
+# with its hashes and installed with --require-hashes: by uv, itself pinned in the lock and
+# installed by pip, in about 10 s where pip alone takes about 75 s; by pip where uv fails).
 
 SHELL := /bin/bash
 comma := ,
@@ -51,8 +52,14 @@ $(STAMP): environment.lock pyproject.toml
 	  $(if $(PY_VERSION),Python $(PY_VERSION),not found); lsq supports Python \
 	  $(subst $(space),$(comma) ,$(SUPPORTED_PYTHONS)): run make with PYTHON=python3.12$(comma) say))
 	$(PYTHON) -m venv $(VENV)
+	awk '/^uv==/ {keep = 1; print; next} keep && /^ +--hash/ {print; next} {keep = 0}' \
+	  environment.lock > $(VENV)/installer.txt
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --require-hashes \
-	  -r environment.lock
+	  -r $(VENV)/installer.txt
+	$(BIN)/uv pip install --quiet --python $(BIN)/python --no-deps --require-hashes \
+	  -r environment.lock || { echo "uv failed on environment.lock: installing with pip" >&2; \
+	  $(BIN)/pip install --quiet --disable-pip-version-check --no-deps --require-hashes \
+	  -r environment.lock; }
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $@
 

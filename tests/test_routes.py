@@ -4,6 +4,7 @@ and the lock's coverage of every supported (Python, platform) pair."""
 from __future__ import annotations
 
 import copy
+import re
 import subprocess
 import sys
 import tarfile
@@ -135,6 +136,16 @@ def test_lock_pins_every_line_with_hashes(tmp_path):
     bad.write_text("numpy==2.0.0\n")
     with pytest.raises(SystemExit, match="has no --hash"):
         check_lock.read_lock(bad)
+
+
+def test_the_installer_make_env_uses_is_the_one_the_lock_pins():
+    """make env installs uv from its pin in environment.lock; make lock resolves with the
+    Makefile's UV_VERSION: the two must name one release."""
+    makefile = (REPO / "Makefile").read_text()
+    version = re.search(r"^UV_VERSION := (\S+)$", makefile, re.M).group(1)
+    pins = {p.name: p for p in check_lock.read_lock(REPO / "environment.lock")}
+    assert pins["uv"].text.startswith(f"uv=={version} ")
+    assert "awk '/^uv==/" in makefile and "$(BIN)/uv pip install" in makefile
 
 
 def test_lock_check_tells_compiled_sdists_from_pure_ones(tmp_path):
