@@ -35,8 +35,8 @@ experiments:
       q_bandit: [agent=q_bandit]
     scales:
       smoke: {trials: 24, chunk: 24, trial: [task.horizon=400, task.checkpoints=20]}
-      quick: {trials: 200, chunk: 200, trial: [task.horizon=2000, task.checkpoints=50], stack: true}
-      paper: {trials: 1000, chunk: 500}  # two jobs per condition: Thompson's take longest
+      quick: {trials: 100, chunk: 100, trial: [task.horizon=2000, task.checkpoints=50], stack: true}
+      paper: {trials: 1000, chunk: 1000}  # a job per condition: eight start-ups, not sixteen
 
   bandit_grid:
     description: >-
@@ -67,7 +67,7 @@ experiments:
         chunk: 20
         trial: [task.horizon=200, task.checkpoints=4]
         problems: [probs0.25-0.15, probs0.55-0.45, probs0.95-0.05, probs0.85-0.75]
-      quick: {trials: 50, chunk: 50, stack: true}
+      quick: {trials: 25, chunk: 25, stack: true}
       paper: {trials: 300, chunk: 300}
 
   bandit_random:
@@ -88,7 +88,7 @@ experiments:
       thompson: [agent=thompson]
     scales:
       smoke: {trials: 24, chunk: 24, trial: [task.horizon=400, task.checkpoints=20]}
-      quick: {trials: 200, chunk: 200, trial: [task.horizon=2000, task.checkpoints=50], stack: true}
+      quick: {trials: 100, chunk: 100, trial: [task.horizon=2000, task.checkpoints=50], stack: true}
       paper: {trials: 1000, chunk: 1000}
 
   swing:
@@ -122,7 +122,7 @@ experiments:
       # quick scale, everything included, is budgeted at 5 min on 2 cores: a look at the
       # whole pipeline, not a result (docs/performance.md); `stack`: two jobs, the untuned
       # and the tuned conditions (the same numbers as eight, six fewer start-ups)
-      quick: {trials: 8, chunk: 8, trial: [task.episodes=10], stack: true}
+      quick: {trials: 8, chunk: 8, trial: [task.episodes=6], stack: true}
       # 26 trials (the paper ran 100), sized by the robustness studies' rule, declared
       # before the run: power >= 0.8 to detect a difference of 0.8 SD of a difference
       # between two trials after Holm over the 13 tests of each (problem, metric): python
@@ -175,7 +175,7 @@ experiments:
     scales:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=200]}
       # quick: a look at the pipeline, not a result (its 5-min budget): 5 episodes
-      quick: {trials: 3, chunk: 3, trial: [task.episodes=5]}
+      quick: {trials: 2, chunk: 2, trial: [task.episodes=5]}
       # 30 episodes at paper scale (40 at 10 trials x 24 candidates: 480 s of a 48-min DAG)
       paper: {trials: 10, chunk: 10, trial: [task.episodes=30]}
 

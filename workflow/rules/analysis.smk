@@ -70,8 +70,8 @@ rule calibration:
         # the task of the experiment's first (problem, untuned condition): no trial needs
         # to finish
         overrides=lambda w: json.dumps(PLAN.problem_overrides(PLAN.task_chunk(w.experiment))[0]),
-        # smoke: small versions of criteria 1-3; quick: criterion 1 on 20 seeds, not 100
-        size={"smoke": "--quick", "quick": "--stability-seeds 20"}.get(PLAN.scale, ""),
+        # smoke: small versions of criteria 1-3; quick: criterion 1 on 10 seeds, not 100
+        size={"smoke": "--quick", "quick": "--stability-seeds 10"}.get(PLAN.scale, ""),
         # criterion 5's agent: the experiment's calibration_agent (the tuned epsilon-greedy)
         agent=calibration_agent,
         # ... and its trials: the experiment's own, read from its per-trial summaries
