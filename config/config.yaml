@@ -67,7 +67,7 @@ experiments:
         chunk: 20
         trial: [task.horizon=200, task.checkpoints=4]
         problems: [probs0.25-0.15, probs0.55-0.45, probs0.95-0.05, probs0.85-0.75]
-      quick: {trials: 25, chunk: 25, stack: true}
+      quick: {trials: 50, chunk: 50, stack: true}
       paper: {trials: 300, chunk: 300}
 
   bandit_random:
