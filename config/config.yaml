@@ -424,8 +424,8 @@ experiments:
     target: ls_q
     trial: [task=acrobot_v1, task.episodes=150]  # as acrobot_v1_sensitivity
     # one step coarser and one finer than Sutton's (1996) 6 intervals per variable, every
-    # variable together (a sweep of each alone would be 81 problems): three tasks, one
-    # process per condition
+    # variable together (a sweep of each alone would be 81 problems): three grids of one
+    # physics, in one engine at paper scale
     batch: all
     problems:
       bins5: [task.theta1_bins=5, task.theta2_bins=5, task.dtheta1_bins=5, task.dtheta2_bins=5]
@@ -440,7 +440,7 @@ experiments:
         chunk: 2
         trial: [task.episodes=3, task.episode_steps=100]
         problems: [bins5, bins6]
-      # the two ends, in one job: three tasks are three engines (the quick run's budget)
+      # the two ends, in one job and one engine (the quick run's budget)
       quick:
         stack: true
         trials: 2
@@ -507,9 +507,10 @@ experiments:
         stack: true
       quick: {trials: 3, chunk: 3, trial: [task.episodes=4], problems: [default, bins5], stack: true}
       # 26 trials (the power calculation) x 150 episodes, its tuning's length; the 11
-      # conditions in one engine per state variant (286 trials; it waits for the
-      # tuning): 11 conditions x 26 trials x 30 episodes cost 8.8 us per trial-step in one
-      # engine against 23.9 at 5 trials each (docs/performance.md)
+      # conditions of all three state variants in one engine (858 trials, each on its
+      # variant's grid: Acrobot-v1 declares its bins as state_fields; it waits for the
+      # tuning): 4.45 us per trial-step against 7.41 in an engine per variant at 20
+      # episodes (docs/performance.md)
       paper: {trials: 26, chunk: 26, trial: [task.episodes=150], stack: all}
 
   cartpole:
@@ -658,7 +659,8 @@ experiments:
       quick:
         {trials: 3, chunk: 3, trial: [task.episodes=3], problems: [default, no_velocity_sign], stack: true}
       # 26 trials (the power calculation) x 40 episodes, its tuning's length; the 11
-      # conditions in one engine per state variant, as acrobot_v1_robustness
+      # conditions in one engine per state variant (the cartpole's engine is
+      # physics-bound: a larger stack costs the same per trial-step, docs/performance.md)
       paper: {trials: 26, chunk: 26, trial: [task.episodes=40], stack: all}
 
   gym_cartpole:

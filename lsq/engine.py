@@ -188,12 +188,22 @@ def check_chunk(n_trials: int, threads: int) -> None:
         raise ValueError(f"need n_trials >= 1 and threads >= 1, got {n_trials}, {threads}")
 
 
-def open_engine(cfg, n_trials: int, *, threads: int = 1) -> LockstepEngine:
-    """Return the lockstep engine of the task ``cfg`` (by ``cfg.name``, see ``domains``)."""
+def open_engine(cfg, n_trials: int, *, threads: int = 1, variants=None) -> LockstepEngine:
+    """Return the lockstep engine of the task ``cfg`` (by ``cfg.name``, see ``domains``).
+
+    ``variants``: (task config, trials) of consecutive groups of the trials, configs that
+    differ from ``cfg`` only in its ``state_fields`` (the tabular state), for an engine
+    that takes them (its task config declares ``state_fields``); None: every trial
+    ``cfg``'s."""
     known = domains()
     if cfg.name not in known:
         raise ValueError(f"task {cfg.name!r} has no lockstep domain (known: {sorted(known)})")
-    return importlib.import_module(known[cfg.name]).LockstepEngine(cfg, n_trials, threads=threads)
+    engine = importlib.import_module(known[cfg.name]).LockstepEngine
+    if variants is None:
+        return engine(cfg, n_trials, threads=threads)
+    if not getattr(type(cfg), "state_fields", ()):
+        raise ValueError(f"task {cfg.name!r} declares no state_fields: no state variants")
+    return engine(cfg, n_trials, threads=threads, variants=variants)
 
 
 class LockstepEngine:

@@ -122,10 +122,13 @@ class UniformGrid:
             self._full[n] = tuple(np.repeat(c[:, None], n, axis=1) for c in self._columns)
         return self._full[n]
 
-    def __call__(self, y: np.ndarray, out: np.ndarray | None = None, scratch=None) -> np.ndarray:
+    def __call__(
+        self, y: np.ndarray, out: np.ndarray | None = None, scratch=None, rows=None
+    ) -> np.ndarray:
         """Return the state index of each column of ``y`` [k, n] (or of one point [k]),
         written into ``out`` (int64 [n]) if given; ``scratch`` (float [k, n]) spares an
-        allocation."""
+        allocation; ``rows`` (which trials the columns are) is ``VariantGrids``' and
+        changes nothing here: one grid for every trial."""
         y = np.asarray(y, dtype=float)
         if y.ndim == 1:
             return self(y[:, None])[0]
@@ -140,6 +143,64 @@ class UniformGrid:
             return state.astype(np.int64)
         np.copyto(out, state, casting="unsafe")
         return out
+
+
+class VariantGrids:
+    """The tabular state of trials in contiguous groups, each group with a discretiser of
+    its own over the same physics: the state variants of one task stacked in one engine
+    (``lsq.td.learn.run_chunks``).
+
+    ``grids``: one discretiser per group (``UniformGrid``-like: ``grid(y, out=, scratch=)``
+    and ``n_states``); ``sizes``: the trials of each, in order.  Every trial's state is
+    its own group's index, so the table a trial's agent holds needs ``n_states``, the
+    largest group's; a trial never visits the states above its own grid's.  Elementwise,
+    as each grid: a trial's states are the ones its grid gives it alone, bitwise.
+    """
+
+    def __init__(self, grids: Sequence, sizes: Sequence[int]):
+        if len(grids) != len(sizes) or not grids:
+            raise ValueError(f"{len(grids)} grids for {len(sizes)} groups of trials")
+        self.grids = list(grids)
+        self.bounds = np.cumsum([0, *sizes])
+        self.group = np.repeat(np.arange(len(sizes)), sizes)
+        self.n_states = max(int(g.n_states) for g in self.grids)
+
+    def __call__(self, y: np.ndarray, out: np.ndarray | None = None, scratch=None, rows=None):
+        """Return the state index of each column of ``y`` [k, n] by its trial's grid,
+        written into ``out`` (int64 [n]) if given; the columns are every trial in order
+        (``rows`` None) or the trials ``rows``."""
+        n = y.shape[1]
+        out = np.empty(n, dtype=np.int64) if out is None else out
+        if rows is None:
+            if n != len(self.group):
+                raise ValueError(f"{n} columns for {len(self.group)} trials")
+            for grid, start, stop in zip(
+                self.grids, self.bounds[:-1], self.bounds[1:], strict=True
+            ):
+                part = None if scratch is None else scratch[:, start:stop]
+                grid(y[:, start:stop], out=out[start:stop], scratch=part)
+            return out
+        group = self.group[np.asarray(rows)]
+        for k, grid in enumerate(self.grids):
+            at = np.flatnonzero(group == k)
+            if at.size:
+                out[at] = grid(y[:, at])
+        return out
+
+
+def state_variants(base, variants: Sequence, fields: Sequence[str]) -> None:
+    """Refuse ``variants`` (task configs) that differ from ``base`` in anything but the
+    tabular state's ``fields``: stacked in one engine, they must share its physics."""
+    for variant in variants:
+        if type(variant) is not type(base):
+            raise ValueError(f"a state variant of {base.name!r} is a {type(variant).__name__}")
+        for name in base.__dataclass_fields__:
+            if name not in fields and getattr(variant, name) != getattr(base, name):
+                raise ValueError(
+                    f"state variants stacked in one engine differ in task.{name} "
+                    f"({getattr(base, name)!r} and {getattr(variant, name)!r}); they may "
+                    f"differ only in {', '.join(fields)}"
+                )
 
 
 # -- the engine adapters -------------------------------------------------------------------

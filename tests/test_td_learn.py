@@ -128,6 +128,52 @@ def test_agents_of_other_options_and_classes_stack_bit_for_bit(task, monkeypatch
         assert (lengths < task.episode_steps).any()
 
 
+def test_state_variants_of_one_physics_share_an_engine_bit_for_bit(monkeypatch):
+    # Acrobot-v1 on three grids (its state_fields), interleaved with two agents, and one
+    # other physics (another step limit): the grids share one engine, each trial on its
+    # own grid, and every table equals its chunk's alone; episodes end early, so trials
+    # reset in subsets (VariantGrids by rows).
+    base = AcrobotV1TaskConfig(episodes=2, greedy_evaluations=1)
+    grids = [base, replace(base, theta1_bins=3, dtheta2_bins=9), replace(base, theta2_bins=2)]
+    items = [
+        (task, agent, trial_seeds(4, 0, 2), [0, 1])
+        for agent in (LSQConfig(normalize="aspiration"), QEpsilonGreedyConfig(epsilon=0.3))
+        for task in grids
+    ]
+    items.append((replace(base, episode_steps=300), LSQConfig(), trial_seeds(4, 0, 2), [0, 1]))
+    engines = []
+    original = learn.open_engine
+    monkeypatch.setattr(
+        learn,
+        "open_engine",
+        lambda *a, **k: engines.append((a[1], len(k.get("variants") or [0]))) or original(*a, **k),
+    )
+    stacked = run_chunks(items)
+    assert engines == [(12, 3), (2, 1)]  # (trials, grids) per engine
+    monkeypatch.undo()
+    for item, table in zip(items, stacked, strict=True):
+        assert table.equals(run_chunk(*item)), (item[0], item[1])
+    lengths = pd.concat(stacked)[["steps", "greedy_steps"]].to_numpy()
+    assert (lengths < base.episode_steps).any()
+    # ... and the grids do act: the same seeds and agent give other tables on another grid
+    assert not stacked[0].equals(stacked[1]) and not stacked[0].equals(stacked[2])
+
+
+def test_state_variants_may_differ_in_the_state_fields_only():
+    from lsq.acrobot_v1.engine import LockstepEngine as AcrobotV1Engine
+    from lsq.engine import open_engine
+
+    base = AcrobotV1TaskConfig()
+    with pytest.raises(ValueError, match=r"differ in task.torques"):
+        AcrobotV1Engine(base, 2, variants=[(base, 1), (replace(base, torques=[-1.0, 1.0]), 1)])
+    with pytest.raises(ValueError, match="state variants of 3 trials for 2"):
+        AcrobotV1Engine(base, 2, variants=[(base, 1), (replace(base, theta1_bins=3), 2)])
+    with pytest.raises(ValueError, match="declares no state_fields"):
+        open_engine(TINY, 2, variants=[(TINY, 2)])
+    engine = AcrobotV1Engine(base, 3, variants=[(base, 1), (replace(base, theta1_bins=9), 2)])
+    assert engine.n_states == 9 * 6**3  # the largest grid's
+
+
 def test_one_agent_class_takes_per_trial_parameters_only():
     cfgs = [LSQConfig(), LSQConfig(normalize="per_state")]
     rngs = [np.random.default_rng(i) for i in range(2)]

@@ -9,6 +9,7 @@ episode's limit (``TimeLimit``: 500 steps).  This config chooses the discrete to
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from lsq.protocol import LoopDetectorProtocol
 from lsq.validation import check_actions, check_range
@@ -35,6 +36,11 @@ class AcrobotV1TaskConfig(
 ):
     """Torques, discretisation, protocol and loop detector of gymnasium's Acrobot-v1."""
 
+    # The fields that change the tabular state only: configs that differ in nothing else
+    # share the physics, so their trials can run in one engine (``lsq.td.learn``).
+    state_fields: ClassVar[tuple[str, ...]] = (
+        "theta1_bins", "theta2_bins", "dtheta1_bins", "dtheta2_bins",
+    )  # fmt: skip
     name: str = "acrobot_v1"
     # Discrete actions: the elbow torque of each (N m); gymnasium's AVAIL_TORQUE.
     torques: list[float] = field(default_factory=lambda: [-1.0, 0.0, 1.0])

@@ -13,6 +13,9 @@ options, the episode table's columns, and the start: ``draw_initial(rngs)`` draw
 trial's uniform [-0.1, 0.1]^4 start from its own Generator exactly as gymnasium's
 ``AcrobotEnv.reset`` does (``uniform(low=-0.1, high=0.1, size=(4,))``, cast to float32);
 ``initial=None`` is the default start, all zeros (hanging still: greedy evaluations).
+With ``variants`` ((config, trials) of consecutive groups, configs that differ only in
+their bins, ``AcrobotV1TaskConfig.state_fields``) each group's trials get their own
+grid's states (``lsq.tabular.VariantGrids``) and ``n_states`` is the largest grid's.
 
 The outcome's metric angle is theta1 unwrapped (0 hanging straight down; the wrap's
 whole turns added back), its velocity dtheta1; the reward is gymnasium's, -1.0 per step
@@ -29,11 +32,11 @@ from __future__ import annotations
 import numpy as np
 
 from lsq.acrobot_v1.config import AcrobotV1TaskConfig
-from lsq.acrobot_v1.discretise import Discretiser, n_actions, n_states
+from lsq.acrobot_v1.discretise import Discretiser, n_actions
 from lsq.acrobot_v1.dynamics import DT, GOAL_HEIGHT, Integrator
 from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome, check_chunk
 from lsq.metrics import GOAL_GREEDY_COLUMNS
-from lsq.tabular import GoalDomain
+from lsq.tabular import GoalDomain, VariantGrids, state_variants
 
 # gymnasium's AcrobotEnv.reset: each state variable uniform on [low, high], then float32.
 START_LOW, START_HIGH = -0.1, 0.1
@@ -51,13 +54,20 @@ class AcrobotV1Domain(GoalDomain):
     state_columns = STATE_COLUMNS
     greedy_columns = {**GOAL_GREEDY_COLUMNS, "greedy_steps": "steps"}
 
-    def __init__(self, cfg: AcrobotV1TaskConfig, n_trials: int):
+    def __init__(self, cfg: AcrobotV1TaskConfig, n_trials: int, variants=None):
         self.cfg = cfg
         self.n_trials = n_trials
-        self.n_states = n_states(cfg)
         self.n_actions = n_actions(cfg)
         self.torques = np.asarray(cfg.torques, dtype=float)
-        self.discretise = Discretiser(cfg)
+        if variants is None:
+            self.discretise = Discretiser(cfg)
+        else:  # trials in groups, each its state variant's grid (lsq.tabular.VariantGrids)
+            configs, sizes = zip(*variants, strict=True)
+            if sum(sizes) != n_trials:
+                raise ValueError(f"state variants of {sum(sizes)} trials for {n_trials}")
+            state_variants(cfg, configs, cfg.state_fields)
+            self.discretise = VariantGrids([Discretiser(c) for c in configs], sizes)
+        self.n_states = self.discretise.n_states
 
     def draw_initial(self, rngs) -> np.ndarray:
         """Return the start [k, 4] of the trials whose Generators ``rngs`` are given, four
@@ -68,10 +78,13 @@ class AcrobotV1Domain(GoalDomain):
         ]
         return np.array(starts, dtype=float).reshape(len(starts), 4)
 
-    def observe(self, y: np.ndarray, offset: np.ndarray, out: dict, scratch=None) -> None:
+    def observe(
+        self, y: np.ndarray, offset: np.ndarray, out: dict, scratch=None, rows=None
+    ) -> None:
         """Fill ``out`` (arrays [n]: states, rewards, angle, velocity, at_target) from
         states ``y`` [4, n] and theta1's unwrapping ``offset`` [n] (2 pi times the turns
-        the wrap took off); ``scratch`` (``self.scratch(n)``) spares the allocations."""
+        the wrap took off) of every trial, or of the trials ``rows``; ``scratch``
+        (``self.scratch(n)``) spares the allocations."""
         scratch = self.scratch(y.shape[1]) if scratch is None else scratch
         # the goal, -cos(t1) - cos(t2 + t1) > 1 (AcrobotEnv._terminal), as
         # cos(t1) + cos(t2 + t1) < -1: (-a) - b is -(a + b) exactly
@@ -84,7 +97,7 @@ class AcrobotV1Domain(GoalDomain):
         np.subtract(out["at_target"], 1.0, out=out["rewards"])  # -1.0, or 0.0 at the goal
         np.add(y[0], offset, out=out["angle"])
         np.copyto(out["velocity"], y[2])
-        self.discretise(y, out=out["states"], scratch=scratch["index"])
+        self.discretise(y, out=out["states"], scratch=scratch["index"], rows=rows)
 
     @staticmethod
     def scratch(n: int) -> dict[str, np.ndarray]:
@@ -100,10 +113,10 @@ class LockstepEngine:
     trial's control steps since its start.
     """
 
-    def __init__(self, cfg: AcrobotV1TaskConfig, n_trials: int, *, threads: int = 1):
+    def __init__(self, cfg: AcrobotV1TaskConfig, n_trials: int, *, threads: int = 1, variants=None):
         check_chunk(n_trials, threads)
         self.cfg = cfg
-        self.domain = AcrobotV1Domain(cfg, n_trials)
+        self.domain = AcrobotV1Domain(cfg, n_trials, variants)
         self.n_trials = n_trials
         self.threads = threads
         self.n_states = self.domain.n_states
@@ -161,7 +174,7 @@ class LockstepEngine:
         self.steps[rows] = 0
         self.outcome.terminal[rows] = False
         observed = {key: np.empty_like(value[rows]) for key, value in self._fields.items()}
-        self.domain.observe(self._y[:, rows], self._offset[rows], observed)
+        self.domain.observe(self._y[:, rows], self._offset[rows], observed, rows=rows)
         for key, value in observed.items():
             self._fields[key][rows] = value
 

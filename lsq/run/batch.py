@@ -12,7 +12,8 @@ pays it once.  The bandit simulator also stacks the problems into one vectorised
 simulation.  A tuning experiment with ``tuning.stack`` runs each group's candidates (one
 problem, several conditions) the same way, and so does a scale's ``stack`` with an
 experiment's conditions: a lockstep engine steps together the conditions of one task
-config, whatever their agents (``lsq.td.learn.run_chunks``), sharing its per-step overhead.
+config, whatever their agents, and the state variants of one physics where the task
+declares them (``lsq.td.learn.run_chunks``), sharing its per-step overhead.
 The table holds every pair's rows, each exactly as ``lsq.run.trial`` would compute it alone;
 beside it, the resolved config of each pair, one YAML document each; with ``--motion``,
 the last learning episode of every trial of every pair, step by step.

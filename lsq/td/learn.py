@@ -28,7 +28,9 @@ gamma, ...: ``lsq.td.agents.PER_TRIAL``; LS-Q's readings as well, one
 ``LSQReadings``) share one agent, those of other classes or options (epsilon-greedy
 beside UCB-Q) one ``StackedAgents``, so a
 sensitivity grid's problems or an experiment's conditions share one simulation (fewer,
-larger MuJoCo rollouts and NumPy calls per step); each chunk's table equals the one it
+larger MuJoCo rollouts and NumPy calls per step); task configs that differ only in the
+fields a task declares as its ``state_fields`` (Acrobot-v1's bins) share one too, each
+trial on its own tabular state (``physics_key``); each chunk's table equals the one it
 gets alone.
 
 Greedy evaluation (``task.greedy_evaluations`` = n > 0): after n evenly spaced episodes,
@@ -55,6 +57,7 @@ trials that all reset together.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -103,7 +106,9 @@ def run_chunks(
     """Return ``run_chunk(*item)`` for every item (task, agent, seeds, trial_ids), in order.
 
     Items with equal task configs run stacked in one engine, one agent config per trial,
-    whatever their agents (``lsq.td.agents.StackedAgents``).
+    whatever their agents (``lsq.td.agents.StackedAgents``); so do items whose task
+    configs differ only in their ``state_fields`` (``physics_key``), each trial on its own
+    config's tabular state (the engine's ``variants``).
     """
     results = run_chunks_recorded(items, threads=threads, progress=progress, record_last=False)
     return [result.episodes for result in results]
@@ -119,9 +124,11 @@ def run_chunks_recorded(
     for i, (task, _, seeds, trial_ids) in enumerate(items):
         if len(seeds) != len(trial_ids):
             raise ValueError(f"{len(seeds)} seeds but {len(trial_ids)} trial ids")
-        groups.setdefault(repr(task), []).append(i)
+        groups.setdefault(physics_key(task), []).append(i)
     results: list[ChunkResult | None] = [None] * len(items)
     for members in groups.values():
+        # the state variants of one physics, each variant's trials together
+        members = sorted(members, key=lambda i: repr(items[i][0]))
         agents, seeds, trial_ids, sizes = [], [], [], []
         for i in members:
             _, agent, seeds_i, ids = items[i]
@@ -130,10 +137,15 @@ def run_chunks_recorded(
             trial_ids += list(ids)
             sizes.append(len(ids))
         task = items[members[0]][0]
+        variants = state_variants([items[i][0] for i in members], sizes)
+        engine = None
+        if len(variants) > 1:
+            engine = open_engine(task, len(seeds), threads=threads, variants=variants)
         result = simulate(
             task, agents, seeds, trial_ids, threads=threads, progress=progress,
             record_rows=range(len(trial_ids)) if record_last else (),
             record_episodes=[task.episodes - 1] if record_last else (),
+            engine=engine,
         )  # fmt: skip
         starts = np.cumsum([0, *sizes])
         for i, start, stop in zip(members, starts[:-1], starts[1:], strict=True):
@@ -144,6 +156,29 @@ def run_chunks_recorded(
                 motion = result.trajectories[mine].drop(columns="row").reset_index(drop=True)
             results[i] = ChunkResult(episodes.reset_index(drop=True), motion)
     return results
+
+
+def physics_key(task) -> str:
+    """Return what decides the engine of a task config: all of it, less the fields that
+    change only its tabular state (a task config's ``state_fields``, declared by the task
+    packages whose engine takes ``variants``), so that a task's state variants share one."""
+    fields = getattr(type(task), "state_fields", ())
+    if not fields:
+        return repr(task)
+    kept = {k: v for k, v in dataclasses.asdict(task).items() if k not in fields}
+    return f"{type(task).__qualname__}{kept!r}"
+
+
+def state_variants(tasks: list, sizes: list[int]) -> list[tuple]:
+    """Return (task config, trials) of each run of equal configs in ``tasks`` (one per
+    chunk, its ``sizes`` trials): the groups of trials an engine's ``variants`` take."""
+    variants: list[tuple] = []
+    for task, size in zip(tasks, sizes, strict=True):
+        if variants and repr(variants[-1][0]) == repr(task):
+            variants[-1] = (task, variants[-1][1] + size)
+        else:
+            variants.append((task, size))
+    return variants
 
 
 def simulate(
