@@ -188,7 +188,7 @@ class VariantGrids:
         return out
 
 
-def state_variants(base, variants: Sequence, fields: Sequence[str]) -> None:
+def check_state_variants(base, variants: Sequence, fields: Sequence[str]) -> None:
     """Refuse ``variants`` (task configs) that differ from ``base`` in anything but the
     tabular state's ``fields``: stacked in one engine, they must share its physics."""
     for variant in variants:

@@ -36,7 +36,7 @@ from lsq.acrobot_v1.discretise import Discretiser, n_actions
 from lsq.acrobot_v1.dynamics import DT, GOAL_HEIGHT, Integrator
 from lsq.engine import MAX_ABS_STATE, SimulationDiverged, StepOutcome, check_chunk
 from lsq.metrics import GOAL_GREEDY_COLUMNS
-from lsq.tabular import GoalDomain, VariantGrids, state_variants
+from lsq.tabular import GoalDomain, VariantGrids, check_state_variants
 
 # gymnasium's AcrobotEnv.reset: each state variable uniform on [low, high], then float32.
 START_LOW, START_HIGH = -0.1, 0.1
@@ -65,7 +65,7 @@ class AcrobotV1Domain(GoalDomain):
             configs, sizes = zip(*variants, strict=True)
             if sum(sizes) != n_trials:
                 raise ValueError(f"state variants of {sum(sizes)} trials for {n_trials}")
-            state_variants(cfg, configs, cfg.state_fields)
+            check_state_variants(cfg, configs, cfg.state_fields)
             self.discretise = VariantGrids([Discretiser(c) for c in configs], sizes)
         self.n_states = self.discretise.n_states
 
