@@ -1,7 +1,9 @@
 # The two commands a user needs: `make reproduce` and `make test`.
 # Everything runs inside .venv, created from environment.lock (every package pinned
 # with its hashes and installed with --require-hashes: by uv, itself pinned in the lock and
-# installed by pip, in about 10 s where pip alone takes about 75 s; by pip where uv fails).
+# installed by pip, in about 25 s where pip alone takes about 75 s; by pip where uv fails).
+# --compile-bytecode: uv writes no .pyc by default, and where PYTHONDONTWRITEBYTECODE is set
+# every process would compile its imports from source; pip compiles them at install time.
 
 SHELL := /bin/bash
 comma := ,
@@ -57,7 +59,8 @@ $(STAMP): environment.lock pyproject.toml
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --require-hashes \
 	  -r $(VENV)/installer.txt
 	$(BIN)/uv pip install --quiet --python $(BIN)/python --no-deps --require-hashes \
-	  -r environment.lock || { echo "uv failed on environment.lock: installing with pip" >&2; \
+	  --compile-bytecode -r environment.lock || { \
+	  echo "uv failed on environment.lock: installing with pip" >&2; \
 	  $(BIN)/pip install --quiet --disable-pip-version-check --no-deps --require-hashes \
 	  -r environment.lock; }
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .

@@ -4,10 +4,12 @@ and the lock's coverage of every supported (Python, platform) pair."""
 from __future__ import annotations
 
 import copy
+import importlib.util
 import re
 import subprocess
 import sys
 import tarfile
+from pathlib import Path
 
 import pytest
 import yaml
@@ -146,6 +148,16 @@ def test_the_installer_make_env_uses_is_the_one_the_lock_pins():
     pins = {p.name: p for p in check_lock.read_lock(REPO / "environment.lock")}
     assert pins["uv"].text.startswith(f"uv=={version} ")
     assert "awk '/^uv==/" in makefile and "$(BIN)/uv pip install" in makefile
+
+
+def test_the_environment_holds_its_packages_bytecode():
+    """make env has uv compile the bytecode at install, as pip does: where
+    PYTHONDONTWRITEBYTECODE is set, a .venv without it compiles every import of every job
+    and test process from source (make test 14 min 59 s against 6 min 19 s)."""
+    assert "--compile-bytecode" in (REPO / "Makefile").read_text()
+    import pandas.core.frame
+
+    assert Path(importlib.util.cache_from_source(pandas.core.frame.__file__)).exists()
 
 
 def test_lock_check_tells_compiled_sdists_from_pure_ones(tmp_path):
