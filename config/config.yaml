@@ -226,10 +226,13 @@ experiments:
         ls_q_aspiration_running, ls_q_td_sign, ls_q_advantage_sign, ls_q_softmax,
         ls_q_aspiration_softmax]
       baselines: [q_egreedy_tuned, q_softmax_tuned]
-      # every robustness experiment is sized by this, declared before any run: power >= 0.8
-      # to detect a standardised paired effect of 0.8 after Holm over its 9 readings, which
-      # takes 26 paired trials (python -m lsq.analysis.power --effect 0.8 --tests 9; docs/design.md)
-      power: &robustness_power {effect: 0.8, power: 0.8}
+      # every robustness experiment is sized at least by this, declared before any run:
+      # power >= 0.8 to detect a standardised paired effect of 0.8 after Holm over its 9
+      # readings, which takes 26 paired trials (python -m lsq.analysis.power --effect 0.8
+      # --tests 9).  The standard tasks' studies also bound the chance of an inconclusive
+      # specification (inconclusive: 0.1, 46 trials); at 46 trials this one would cost about
+      # 680 s more of job CPU, so the giant swing's stays at 26 (docs/design.md)
+      power: {effect: 0.8, power: 0.8}
     scales:
       smoke:
         stack: true
@@ -497,7 +500,11 @@ experiments:
     robustness:
       variants: *ls_q_readings
       baselines: [q_egreedy_tuned, q_softmax_tuned]
-      power: *robustness_power
+      # declared before its run: power >= 0.8 for a standardised paired effect of 0.8
+      # after Holm over the 9 readings (26 trials), and at most a 0.1 chance that a
+      # specification ends inconclusive whatever its true effect (46 trials: python -m
+      # lsq.analysis.power --effect 0.8 --tests 9 --inconclusive 0.1; docs/design.md)
+      power: &answering_power {effect: 0.8, power: 0.8, inconclusive: 0.1}
     scales:
       smoke:
         trials: 2
@@ -506,12 +513,12 @@ experiments:
         problems: [default, bins5]
         stack: true
       quick: {trials: 3, chunk: 3, trial: [task.episodes=4], problems: [default, bins5], stack: true}
-      # 26 trials (the power calculation) x 150 episodes, its tuning's length; the 11
-      # conditions of all three state variants in one engine (858 trials, each on its
-      # variant's grid: Acrobot-v1 declares its bins as state_fields; it waits for the
-      # tuning): 4.45 us per trial-step against 7.41 in an engine per variant at 20
-      # episodes (docs/performance.md)
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=150], stack: all}
+      # 46 trials (the power calculation's answering size) x 150 episodes, its tuning's
+      # length; the 11 conditions of all three state variants in one engine (1,518 trials,
+      # each on its variant's grid: Acrobot-v1 declares its bins as state_fields; it waits
+      # for the tuning): 4.45 us per trial-step against 7.41 in an engine per variant at
+      # 20 episodes (docs/performance.md)
+      paper: {trials: 46, chunk: 46, trial: [task.episodes=150], stack: all}
 
   cartpole:
     description: >-
@@ -622,7 +629,6 @@ experiments:
     analysis: cartpole_robustness
     seed: 20130504
     trial: [task=cartpole, task.greedy_evaluations=1]
-    batch: all
     # Declared before any run, with their reasons: the 12 angle bins are ours
     # (docs/cartpole.md); halved and doubled as the giant swing's bar angle is; without the
     # velocity signs the state is the pole's and cart's position alone, the giant swing's
@@ -648,7 +654,7 @@ experiments:
     robustness:
       variants: *ls_q_readings
       baselines: [q_egreedy_tuned, q_softmax_tuned]
-      power: *robustness_power
+      power: *answering_power
     scales:
       smoke:
         trials: 2
@@ -658,10 +664,11 @@ experiments:
         stack: true
       quick:
         {trials: 3, chunk: 3, trial: [task.episodes=3], problems: [default, no_velocity_sign], stack: true}
-      # 26 trials (the power calculation) x 40 episodes, its tuning's length; the 11
-      # conditions in one engine per state variant (the cartpole's engine is
-      # physics-bound: a larger stack costs the same per trial-step, docs/performance.md)
-      paper: {trials: 26, chunk: 26, trial: [task.episodes=40], stack: all}
+      # 46 trials (the power calculation's answering size) x 40 episodes, its tuning's
+      # length; the 11 conditions in one engine and one job per state variant (the
+      # cartpole's engine is physics-bound: a larger stack costs the same per trial-step,
+      # and four jobs share the two cores; docs/performance.md)
+      paper: {trials: 46, chunk: 46, trial: [task.episodes=40], stack: all}
 
   gym_cartpole:
     description: >-

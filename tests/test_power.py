@@ -1,7 +1,8 @@
 """The power calculation that sizes the comparative experiments (lsq.analysis.power), on
 problems with known answers: the signed-rank test's exact null, its p against scipy's, both
 tests' size at no effect, the normal approximation at large n (which fixes the unpaired
-effect's scale), and the shipped sizes against it."""
+effect's scale), the chance of an inconclusive specification at the ends of its band, and
+the shipped sizes against it."""
 
 from __future__ import annotations
 
@@ -88,6 +89,64 @@ def test_trials_needed_is_the_first_size_that_reaches_the_power():
     assert n == 26
 
 
+def test_at_no_effect_an_inconclusive_specification_is_one_the_equivalence_test_misses():
+    # true effect 0: sqrt(n) x d_z is Student's t with n - 1 degrees of freedom, so the
+    # equivalence test answers with P(|T| < 0.8 sqrt(n) - t_q) and the rank test rejects
+    # with at most alpha / tests: inconclusive is the rest
+    n, tests = 26, 9
+    q = scipy_stats.t.ppf(1 - 0.05 / tests, n - 1)
+    answered = 2 * scipy_stats.t.cdf(0.8 * np.sqrt(n) - q, n - 1) - 1
+    significant, equivalent = power._paired_outcomes(n, 0.8, 0.05, tests, power.SAMPLES, 0.0)
+    assert equivalent.mean() == pytest.approx(answered, abs=3 * np.sqrt(0.25 / power.SAMPLES))
+    assert significant.mean() <= 0.05 / tests + 0.002
+    assert not (significant & equivalent).any()  # a mean of 0 is not detected and excluded
+
+
+def test_at_the_declared_effect_an_inconclusive_specification_is_a_miss_of_the_rank_test():
+    # true effect = the bound: the equivalence test excludes it at most alpha / tests of
+    # the time, so inconclusive is about 1 - power
+    n, tests = 26, 9
+    significant, equivalent = power._paired_outcomes(n, 0.8, 0.05, tests, power.SAMPLES, 0.8)
+    assert equivalent.mean() <= 0.05 / tests + 0.002
+    assert significant.mean() == pytest.approx(power.paired_power(n, 0.8, 0.05, tests), abs=0.015)
+
+
+def test_the_inconclusive_band_closes_as_the_trials_grow():
+    chances = [power.inconclusive_chance(n, 0.8, 0.05, 9) for n in (10, 26, 46, 80)]
+    assert chances == sorted(chances, reverse=True)
+    assert chances[0] > 0.9 and chances[-1] < 0.001
+    # its worst lies inside the band, above both of its ends
+    ends = [power._paired_outcomes(26, 0.8, 0.05, 9, power.SAMPLES, d) for d in (0.0, 0.8)]
+    assert all(chances[1] > np.mean(~sig & ~eq) + 0.1 for sig, eq in ends)
+    n = power.trials_to_answer(0.8, 0.1, 0.05, 9)
+    assert (
+        power.inconclusive_chance(n, 0.8, 0.05, 9)
+        <= 0.1
+        < power.inconclusive_chance(n - 1, 0.8, 0.05, 9)
+    )
+    assert n == 46
+
+
+@pytest.mark.parametrize("at_most", [0.0, 1.0, 1.5])
+def test_an_inconclusive_share_out_of_range_is_named(at_most):
+    with pytest.raises(ConfigError, match=f"inconclusive={at_most}"):
+        power.trials_to_answer(0.8, at_most, tests=9)
+
+
+def test_the_schema_refuses_an_inconclusive_share_out_of_range(config, schema):
+    import copy
+
+    import jsonschema
+
+    bad = copy.deepcopy(config)
+    bad["experiments"]["cartpole_robustness"]["robustness"]["power"] = {
+        "effect": 0.8,
+        "inconclusive": 1.5,
+    }
+    with pytest.raises(jsonschema.ValidationError, match="1.5 is greater than or equal"):
+        jsonschema.validate(bad, schema)
+
+
 @pytest.mark.parametrize(
     "kwargs, key",
     [
@@ -110,10 +169,20 @@ def test_every_robustness_experiment_is_sized_by_its_power_at_paper_scale(config
         experiment = paper.experiments[name]
         declared = experiment.spec["robustness"].get("power", {})
         tests = len(experiment.spec["robustness"]["variants"])
-        needed = power.trials_needed(
-            declared.get("effect", EFFECT), declared.get("power", POWER), tests=tests
-        )
+        effect = declared.get("effect", EFFECT)
+        needed = power.trials_needed(effect, declared.get("power", POWER), tests=tests)
+        if "inconclusive" in declared:
+            needed = max(
+                needed, power.trials_to_answer(effect, declared["inconclusive"], tests=tests)
+            )
         assert experiment.n_trials >= needed, (name, experiment.n_trials, needed)
+
+
+def test_the_standard_tasks_studies_bound_the_chance_of_an_inconclusive_answer(config):
+    # the giant swing's study is the declared exception (its cost: docs/design.md)
+    for name in ("acrobot_v1_robustness", "cartpole_robustness"):
+        assert config["experiments"][name]["robustness"]["power"]["inconclusive"] == 0.1
+    assert "inconclusive" not in config["experiments"]["swing_robustness"]["robustness"]["power"]
 
 
 def _family(experiment) -> int:

@@ -1,4 +1,5 @@
-"""How many trials a comparative experiment needs: the power of its rank test.
+"""How many trials a comparative experiment needs: the power of its rank test, and the
+chance that a paired specification ends unanswered.
 
 A specification of a robustness experiment (lsq.analysis.robustness) is decided by a two-sided
 Wilcoxon signed-rank test of its paired per-trial differences, Holm-corrected over the
@@ -16,10 +17,19 @@ test's exact null distribution, the one ``scipy.stats.wilcoxon`` uses for these 
 no ties, no zeros); unpaired, the SD of a difference of two independent trials, sqrt(2)
 times one condition's (:func:`unpaired_power`, simulated with ``scipy.stats.mannwhitneyu``
 as lsq.analysis.stats calls it).  :func:`trials_needed` gives the smallest number of
-trials (per condition) that reaches a target power.  docs/design.md ("Robustness of the
-verdicts", "How many trials") gives the sizes this chose.
+trials (per condition) that reaches a target power.
+
+A paired specification that the test does not decide is still answered where the two
+one-sided tests of :func:`equivalent` exclude a difference of ``effect`` either way.
+Between what a size can exclude and what it can detect lies a band of effects that ends
+*inconclusive*; :func:`inconclusive_chance` is the largest chance of that over the true
+effects from 0 to ``effect``, and :func:`trials_to_answer` the smallest size at which it
+is at most a declared share (a robustness block's ``power.inconclusive``).
+docs/design.md ("Robustness of the verdicts", "How many trials") gives the sizes this
+chose.
 
     python -m lsq.analysis.power --effect 0.8 --power 0.8 --tests 9
+    python -m lsq.analysis.power --effect 0.8 --tests 9 --inconclusive 0.1
     python -m lsq.analysis.power --effect 0.8 --power 0.8 --tests 13 --unpaired
 """
 
@@ -83,6 +93,99 @@ def paired_power(
     return float(np.mean(signed_rank_p(w_plus, n) < alpha / tests))
 
 
+def equivalent(
+    diff_mean: np.ndarray,
+    diff_sd: np.ndarray,
+    n: np.ndarray,
+    tests: np.ndarray,
+    effect: float,
+    alpha: float = ALPHA,
+) -> np.ndarray:
+    """Return whether each paired comparison excludes a standardised difference of
+    ``effect`` either way: two one-sided t tests (Lakens 2017) of the bounds
+    +-``effect`` x the SD of the differences, each at the Bonferroni level
+    ``alpha / tests`` of its family, i.e. the one-sided ``1 - alpha / tests`` t interval
+    of the mean difference lies strictly inside the bounds: |d_z| + t / sqrt(n) < effect,
+    with d_z the mean difference over its SD.  Differences that are all equal (SD 0) are
+    equivalent where they are all zero.  Fewer than 2 trials: never."""
+    from scipy.stats import t as student_t  # scipy imported where a test runs
+
+    mean, sd = np.asarray(diff_mean, dtype=float), np.asarray(diff_sd, dtype=float)
+    n, tests = np.asarray(n, dtype=int), np.asarray(tests, dtype=int)
+    enough = n >= 2
+    quantile = student_t.ppf(1.0 - alpha / np.maximum(tests, 1), np.maximum(n - 1, 1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dz = np.abs(mean) / sd
+        inside = dz + quantile / np.sqrt(np.maximum(n, 1)) < effect
+    return enough & np.where(sd > 0, inside, mean == 0)
+
+
+# The true effects, as shares of the declared one, over which inconclusive_chance takes its
+# largest value: the band between exclusion and detection lies inside [0, effect].
+BAND = np.linspace(0.0, 1.0, 17)
+
+
+def _paired_outcomes(n: int, effect: float, alpha: float, tests: int, samples: int, true: float):
+    """Simulate ``samples`` specifications of ``n`` normal paired differences of mean
+    ``true`` SDs: whether the signed-rank test rejects at ``alpha / tests``, and whether
+    :func:`equivalent` excludes ``effect``."""
+    rng = np.random.default_rng([SEED, n, 3, round(true * 1e6)])
+    diff = rng.normal(true, 1.0, size=(samples, n))
+    ranks = np.argsort(np.argsort(np.abs(diff), axis=1), axis=1) + 1
+    w_plus = np.where(diff > 0, ranks, 0).sum(axis=1)
+    significant = signed_rank_p(w_plus, n) < alpha / tests
+    answered = equivalent(diff.mean(axis=1), diff.std(axis=1, ddof=1), n, tests, effect, alpha)
+    return significant, answered
+
+
+@cache
+def inconclusive_chance(
+    n: int,
+    effect: float,
+    alpha: float = ALPHA,
+    tests: int = 1,
+    samples: int = SAMPLES,
+    above: float = 1.0,
+) -> float:
+    """Return the largest chance, over true standardised paired effects from 0 to
+    ``effect`` (``BAND``), that a specification of ``n`` paired trials is neither decided
+    by the signed-rank test at ``alpha / tests`` nor excludes ``effect`` by
+    :func:`equivalent`.  The search stops at the first true effect whose chance exceeds
+    ``above`` and returns that chance (enough to refuse a size)."""
+    _check(effect, alpha, tests)
+    if n < 2:
+        return 1.0
+    worst = 0.0
+    for share in BAND[np.argsort(np.abs(BAND - 0.5))]:  # the middle of the band first
+        significant, answered = _paired_outcomes(n, effect, alpha, tests, samples, share * effect)
+        worst = max(worst, float(np.mean(~significant & ~answered)))
+        if worst > above:
+            break
+    return worst
+
+
+def trials_to_answer(
+    effect: float,
+    at_most: float,
+    alpha: float = ALPHA,
+    tests: int = 1,
+    *,
+    most: int = MAX_TRIALS,
+) -> int:
+    """Return the smallest number of paired trials whose :func:`inconclusive_chance` is
+    at most ``at_most``; ConfigError if none up to ``most`` is."""
+    _check(effect, alpha, tests)
+    if not 0 < at_most < 1:
+        raise ConfigError(f"power: inconclusive={at_most!r} must lie in (0, 1)")
+    for n in range(2, most + 1):
+        if inconclusive_chance(n, effect, alpha, tests, above=at_most) <= at_most:
+            return n
+    raise ConfigError(
+        f"power: no size up to {most} trials leaves at most {at_most} of the "
+        f"specifications inconclusive at effect={effect}, alpha={alpha} over {tests} tests"
+    )
+
+
 @cache
 def unpaired_power(
     n: int, effect: float, alpha: float = ALPHA, tests: int = 1, samples: int = SAMPLES
@@ -143,7 +246,25 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--unpaired", action="store_true", help="Mann-Whitney U of two conditions' trials"
     )
+    parser.add_argument(
+        "--inconclusive",
+        type=float,
+        help="paired: the smallest size that leaves at most this chance of an inconclusive "
+        "specification, whatever its true effect",
+    )
     args = parser.parse_args(argv)
+    if args.inconclusive is not None:
+        if args.unpaired:
+            parser.error("--inconclusive is for paired specifications (no --unpaired)")
+        n = trials_to_answer(args.effect, args.inconclusive, args.alpha, args.tests)
+        print(
+            f"{n} paired trials: inconclusive at most "
+            f"{inconclusive_chance(n, args.effect, args.alpha, args.tests):.3f}"
+        )
+        for size in sorted({max(2, n - 6), max(2, n - 1), n + 6, 26, 52}):
+            chance = inconclusive_chance(size, args.effect, args.alpha, args.tests)
+            print(f"  {size:3d} trials: {chance:.3f}")
+        return
     paired = not args.unpaired
     power_at = power_of(paired)
     n = trials_needed(args.effect, args.power, args.alpha, args.tests, paired=paired)

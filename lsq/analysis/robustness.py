@@ -17,8 +17,8 @@ in this specification?) and whether any baseline learns on the problem (a proble
 none does is a negative control: it shows the task variant gives no signal, and decides
 nothing).  Where the test finds no difference, a two one-sided tests (TOST) equivalence
 check at the same Bonferroni level asks whether the study excludes a difference of the
-size it is powered for (:func:`equivalent`): such a specification is answered, "no
-difference as large as the declared effect", not inconclusive.
+size it is powered for (:func:`lsq.analysis.power.equivalent`): such a specification is
+answered, "no difference as large as the declared effect", not inconclusive.
 
 :func:`claim_counts` sorts the specifications by cause (holds, fails, no difference of the
 declared size, inconclusive, the reading does not learn, the baseline does not learn) by
@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from lsq import io
-from lsq.analysis.power import paired_power
+from lsq.analysis.power import equivalent, paired_power
 from lsq.analysis.stats import ALPHA, analyses, bootstrap_mean_ci, compare, holm
 
 # The claims' metrics (lsq.analysis.stats summaries): claim 2's, claim 3's two loop measures, and
@@ -63,33 +63,6 @@ NO_EFFECT = "no difference of the declared size"
 READING_STILL = "the reading does not learn"
 BASELINE_STILL = "the baseline does not learn"
 OUTCOMES = (HOLDS, FAILS, NO_EFFECT, INCONCLUSIVE, READING_STILL, BASELINE_STILL)
-
-
-def equivalent(
-    diff_mean: np.ndarray,
-    diff_sd: np.ndarray,
-    n: np.ndarray,
-    tests: np.ndarray,
-    effect: float,
-    alpha: float = ALPHA,
-) -> np.ndarray:
-    """Return whether each paired comparison excludes a standardised difference of
-    ``effect`` either way: two one-sided t tests (Lakens 2017) of the bounds
-    +-``effect`` x the SD of the differences, each at the Bonferroni level
-    ``alpha / tests`` of its family, i.e. the one-sided ``1 - alpha / tests`` t interval
-    of the mean difference lies strictly inside the bounds: |d_z| + t / sqrt(n) < effect,
-    with d_z the mean difference over its SD.  Differences that are all equal (SD 0) are
-    equivalent where they are all zero.  Fewer than 2 trials: never."""
-    from scipy.stats import t as student_t  # scipy imported where a test runs
-
-    mean, sd = np.asarray(diff_mean, dtype=float), np.asarray(diff_sd, dtype=float)
-    n, tests = np.asarray(n, dtype=int), np.asarray(tests, dtype=int)
-    enough = n >= 2
-    quantile = student_t.ppf(1.0 - alpha / np.maximum(tests, 1), np.maximum(n - 1, 1))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dz = np.abs(mean) / sd
-        inside = dz + quantile / np.sqrt(np.maximum(n, 1)) < effect
-    return enough & np.where(sd > 0, inside, mean == 0)
 
 
 def lower_is_better(metric: str, analysis: str | None = None) -> bool:

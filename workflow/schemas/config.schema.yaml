@@ -123,11 +123,14 @@ properties:
               type: object
               description: >-
                 what each specification's test is sized for (lsq.analysis.power): a standardised
-                paired effect and the power to detect it after Holm
+                paired effect, the power to detect it after Holm, and optionally the largest
+                chance, whatever the true effect, that a specification ends inconclusive
+                (neither detected nor excluded by the equivalence test)
               additionalProperties: false
               properties:
                 effect: {type: number, exclusiveMinimum: 0}
                 power: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+                inconclusive: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         calibration_agent:
           $ref: "#/$defs/name"
           description: >-
