@@ -87,10 +87,18 @@ def paired_power(
     if n < 1:
         return 0.0
     rng = np.random.default_rng([SEED, n])
-    diff = rng.normal(effect, 1.0, size=(samples, n))
-    ranks = np.argsort(np.argsort(np.abs(diff), axis=1), axis=1) + 1  # no ties (continuous)
+    return float(
+        np.mean(_signed_rank_rejects(rng.normal(effect, 1.0, size=(samples, n)), alpha / tests))
+    )
+
+
+def _signed_rank_rejects(diff: np.ndarray, level: float) -> np.ndarray:
+    """Return whether the exact two-sided signed-rank test of each row of paired
+    differences ``diff`` (continuous: no ties, no zeros) rejects at ``level``."""
+    n = diff.shape[1]
+    ranks = np.argsort(np.argsort(np.abs(diff), axis=1), axis=1) + 1
     w_plus = np.where(diff > 0, ranks, 0).sum(axis=1)
-    return float(np.mean(signed_rank_p(w_plus, n) < alpha / tests))
+    return signed_rank_p(w_plus, n) < level
 
 
 def equivalent(
@@ -131,9 +139,7 @@ def _paired_outcomes(n: int, effect: float, alpha: float, tests: int, samples: i
     :func:`equivalent` excludes ``effect``."""
     rng = np.random.default_rng([SEED, n, 3, round(true * 1e6)])
     diff = rng.normal(true, 1.0, size=(samples, n))
-    ranks = np.argsort(np.argsort(np.abs(diff), axis=1), axis=1) + 1
-    w_plus = np.where(diff > 0, ranks, 0).sum(axis=1)
-    significant = signed_rank_p(w_plus, n) < alpha / tests
+    significant = _signed_rank_rejects(diff, alpha / tests)
     answered = equivalent(diff.mean(axis=1), diff.std(axis=1, ddof=1), n, tests, effect, alpha)
     return significant, answered
 
