@@ -99,7 +99,7 @@ def test_at_no_effect_an_inconclusive_specification_is_one_the_equivalence_test_
     significant, equivalent = power._paired_outcomes(n, 0.8, 0.05, tests, power.SAMPLES, 0.0)
     assert equivalent.mean() == pytest.approx(answered, abs=3 * np.sqrt(0.25 / power.SAMPLES))
     assert significant.mean() <= 0.05 / tests + 0.002
-    assert not (significant & equivalent).any()  # a mean of 0 is not detected and excluded
+    assert not (significant & equivalent).any()  # at 26 trials the band's edges lie apart
 
 
 def test_at_the_declared_effect_an_inconclusive_specification_is_a_miss_of_the_rank_test():
