@@ -136,6 +136,7 @@ def test_report_counts_every_tasks_specifications_by_cause(smoke_run):
     for study in ("swing_robustness", "acrobot_v1_robustness", "cartpole_robustness"):
         rows = pd.read_csv(smoke_run / f"results/stats/{study}/robustness.csv")
         assert rows["power"].between(0, 1).all() and (rows["tests"] == 9).all()
+        assert rows["inconclusive_chance"].between(0, 1).all()
         assert rows["baseline_learns"].dtype == bool
     html = (smoke_run / "paper/build/report.html").read_text()
     assert 'id="specification-curves"' in html

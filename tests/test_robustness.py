@@ -113,6 +113,8 @@ def robust_rows(
                     "baseline_learns": problem not in controls,
                     "n": 26,
                     "power": 0.815,
+                    # a negative control's chance is not the study's: 0.99 must not count
+                    "inconclusive_chance": 0.99 if problem in controls else 0.59,
                 }
             )
     return pd.DataFrame(rows)
@@ -154,6 +156,10 @@ def test_claim_2_holds_fails_and_sorts_the_rest_by_cause():
         "not learn in 1; 2 more on negative controls, where no tuned baseline learns (c): "
         "not counted; the verdict flips with the reading: it holds with v1 and fails with v2; "
         "at 26 paired trials each counted test has power 0.81"
+    )
+    assert counts["inconclusive_chance"] == 0.59
+    assert line.endswith(
+        ", and at most a 0.59 chance of ending inconclusive whatever the true effect"
     )
     short = summary.robustness_text(claims.Verdict("x", "", "", robustness=counts), short=True)
     assert short == "1/4 hold, 1 fail; 2 controls"
@@ -227,6 +233,7 @@ def test_a_problem_where_no_baseline_learns_is_a_negative_control_in_the_rows():
     # one reading per family, 8 trials: the power of the Bonferroni-level signed-rank test
     assert (rows["tests"] == 1).all()
     assert rows["power"].iloc[0] == pytest.approx(power.paired_power(8, 0.8, 0.05, 1))
+    assert rows["inconclusive_chance"].iloc[0] == power.inconclusive_chance(8, 0.8, 0.05, 1)
 
 
 def test_claim_1_counts_the_grid_problems_won_and_lost():

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from lsq import io
-from lsq.analysis.power import equivalent, paired_power
+from lsq.analysis.power import equivalent, inconclusive_chance, paired_power
 from lsq.analysis.stats import ALPHA, analyses, bootstrap_mean_ci, compare, holm
 
 # The claims' metrics (lsq.analysis.stats summaries): claim 2's, claim 3's two loop measures, and
@@ -168,6 +168,12 @@ def effects(
         for n, m in zip(out["n"], out["tests"], strict=True)
     ]
     out["power_effect"] = effect
+    # the largest chance, whatever the true effect, that a row of this size and family ends
+    # neither detected nor excluded (lsq.analysis.power: what a power.inconclusive bounds)
+    out["inconclusive_chance"] = [
+        inconclusive_chance(int(n), effect, ALPHA, int(m))
+        for n, m in zip(out["n"], out["tests"], strict=True)
+    ]
     # the equivalence test alone; the rules read it only where no difference is significant
     out["equivalent"] = equivalent(out["diff_mean"], out["diff_sd"], out["n"], out["tests"], effect)
     better = np.where(out["lower_is_better"], out["diff_mean"] < 0, out["diff_mean"] > 0)
@@ -291,6 +297,11 @@ def claim_counts(robust: pd.DataFrame, judge: str) -> dict | None:
     table = specifications(robust, judge)
     outcome = table["outcome"]
     counted = table[outcome != BASELINE_STILL]
+    chance = (
+        robust.loc[robust["baseline_learns"].astype(bool), "inconclusive_chance"]
+        if "inconclusive_chance" in robust
+        else pd.Series(dtype=float)
+    )
     return {
         "holds": int((outcome == HOLDS).sum()),
         "specifications": len(counted),
@@ -302,6 +313,7 @@ def claim_counts(robust: pd.DataFrame, judge: str) -> dict | None:
         "controls": list(dict.fromkeys(table.loc[outcome == BASELINE_STILL, "problem"])),
         "power": float(counted["power"].min()) if len(counted) else float("nan"),
         "trials": int(counted["n"].min()) if len(counted) else 0,
+        "inconclusive_chance": float(chance.max()) if len(chance) else float("nan"),
         "effect": float(robust["power_effect"].iloc[0]) if "power_effect" in robust else EFFECT,
         "flips": flips(counted),
         "rule": RULE_TEXT[judge],

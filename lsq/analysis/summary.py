@@ -369,6 +369,11 @@ def robustness_text(verdict: claims.Verdict, *, short: bool = False) -> str:
             f"{robust['power']:.2f} to detect a standardised effect of "
             f"{robust.get('effect', 0.8):g} after Holm"
         )
+        if np.isfinite(robust.get("inconclusive_chance", np.nan)):
+            text += (
+                f", and at most a {robust['inconclusive_chance']:.2f} chance of ending "
+                "inconclusive whatever the true effect"
+            )
     return text
 
 
