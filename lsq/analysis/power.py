@@ -36,6 +36,7 @@ chose.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from functools import cache
 
 import numpy as np
@@ -66,6 +67,22 @@ def signed_rank_p(w_plus: np.ndarray, n: int) -> np.ndarray:
     below, above = np.cumsum(pmf), np.cumsum(pmf[::-1])[::-1]  # P(W <= w), P(W >= w)
     w = np.asarray(w_plus, dtype=int)
     return np.minimum(1.0, 2.0 * np.minimum(below[w], above[w]))
+
+
+def _check_share(name: str, value: float) -> None:
+    """Refuse a probability the sizes are asked for (``power``, ``inconclusive``) outside
+    (0, 1), naming it."""
+    if not 0 < value < 1:
+        raise ConfigError(f"power: {name}={value!r} must lie in (0, 1)")
+
+
+def _smallest_size(enough: Callable[[int], bool], most: int, failure: str) -> int:
+    """Return the smallest number of trials from 2 to ``most`` that is ``enough``;
+    ConfigError "power: no size up to <most> trials <failure>" if none is."""
+    for n in range(2, most + 1):
+        if enough(n):
+            return n
+    raise ConfigError(f"power: no size up to {most} trials {failure}")
 
 
 def _check(effect: float, alpha: float, tests: int) -> None:
@@ -181,14 +198,12 @@ def trials_to_answer(
     """Return the smallest number of paired trials whose :func:`inconclusive_chance` is
     at most ``at_most``; ConfigError if none up to ``most`` is."""
     _check(effect, alpha, tests)
-    if not 0 < at_most < 1:
-        raise ConfigError(f"power: inconclusive={at_most!r} must lie in (0, 1)")
-    for n in range(2, most + 1):
-        if inconclusive_chance(n, effect, alpha, tests, above=at_most) <= at_most:
-            return n
-    raise ConfigError(
-        f"power: no size up to {most} trials leaves at most {at_most} of the "
-        f"specifications inconclusive at effect={effect}, alpha={alpha} over {tests} tests"
+    _check_share("inconclusive", at_most)
+    return _smallest_size(
+        lambda n: inconclusive_chance(n, effect, alpha, tests, above=at_most) <= at_most,
+        most,
+        f"leaves at most {at_most} of the specifications inconclusive at effect={effect}, "
+        f"alpha={alpha} over {tests} tests",
     )
 
 
@@ -230,15 +245,12 @@ def trials_needed(
     :func:`unpaired_power` if not ``paired``, reaches ``power``; ConfigError if none up to
     ``most`` does."""
     _check(effect, alpha, tests)
-    if not 0 < power < 1:
-        raise ConfigError(f"power: power={power!r} must lie in (0, 1)")
+    _check_share("power", power)
     power_at = power_of(paired)
-    for n in range(2, most + 1):
-        if power_at(n, effect, alpha, tests) >= power:
-            return n
-    raise ConfigError(
-        f"power: no size up to {most} trials detects effect={effect} with power {power} "
-        f"at alpha={alpha} over {tests} tests"
+    return _smallest_size(
+        lambda n: power_at(n, effect, alpha, tests) >= power,
+        most,
+        f"detects effect={effect} with power {power} at alpha={alpha} over {tests} tests",
     )
 
 
@@ -259,25 +271,23 @@ def main(argv: list[str] | None = None) -> None:
         "specification, whatever its true effect",
     )
     args = parser.parse_args(argv)
+    design = (args.effect, args.alpha, args.tests)
     if args.inconclusive is not None:
         if args.unpaired:
             parser.error("--inconclusive is for paired specifications (no --unpaired)")
         n = trials_to_answer(args.effect, args.inconclusive, args.alpha, args.tests)
-        print(
-            f"{n} paired trials: inconclusive at most "
-            f"{inconclusive_chance(n, args.effect, args.alpha, args.tests):.3f}"
-        )
-        for size in sorted({max(2, n - 6), max(2, n - 1), n + 6, 26, 52}):
-            chance = inconclusive_chance(size, args.effect, args.alpha, args.tests)
-            print(f"  {size:3d} trials: {chance:.3f}")
-        return
-    paired = not args.unpaired
-    power_at = power_of(paired)
-    n = trials_needed(args.effect, args.power, args.alpha, args.tests, paired=paired)
-    kind = "paired trials" if paired else "trials per condition"
-    print(f"{n} {kind}: power {power_at(n, args.effect, args.alpha, args.tests):.3f}")
-    for size in sorted({max(2, n - 4), max(2, n - 2), n + 2, 10, 20, 30, 50}):
-        print(f"  {size:3d} trials: {power_at(size, args.effect, args.alpha, args.tests):.3f}")
+        value_at, label = (lambda size: inconclusive_chance(size, *design)), "inconclusive at most"
+        sizes = {n - 6, n - 1, n + 6, 26, 52}
+        kind = "paired trials"
+    else:
+        paired = not args.unpaired
+        n = trials_needed(args.effect, args.power, args.alpha, args.tests, paired=paired)
+        value_at, label = (lambda size: power_of(paired)(size, *design)), "power"
+        sizes = {n - 4, n - 2, n + 2, 10, 20, 30, 50}
+        kind = "paired trials" if paired else "trials per condition"
+    print(f"{n} {kind}: {label} {value_at(n):.3f}")
+    for size in sorted({max(2, s) for s in sizes}):
+        print(f"  {size:3d} trials: {value_at(size):.3f}")
 
 
 if __name__ == "__main__":
