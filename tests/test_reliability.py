@@ -281,6 +281,20 @@ def incomplete_files(workdir: Path) -> tuple[set[Path], str]:
     return {Path(m) for m in re.findall(r"^(results/\S+)$", listed, re.M)}, output
 
 
+def downstream_outputs() -> set[Path]:
+    """Return the outputs of the table and statistics jobs up to ``STATS_TARGETS``."""
+    stats = ("curves.csv", "final.csv", "tests.csv", "trials.csv")
+    return {
+        Path(path)
+        for e in EXPERIMENTS
+        for path in (
+            f"results/tables/{e}.parquet",
+            f"results/tables/{e}.conditions.yaml",
+            *(f"results/stats/{e}/{name}" for name in stats),
+        )
+    }
+
+
 def test_interrupted_runs_resume(tmp_path, clean):
     """SIGINT, then SIGKILL of the whole group, then a rerun: complete, minimal, equal."""
     workdir = tmp_path / "faults"
@@ -312,10 +326,13 @@ def test_interrupted_runs_resume(tmp_path, clean):
     leftover.parent.mkdir(parents=True, exist_ok=True)
     leftover.write_bytes(b"PAR1 half a table")
 
-    # Without --rerun-incomplete Snakemake lists the outputs of jobs it never saw finish.
+    # Without --rerun-incomplete Snakemake lists the outputs of jobs it never saw finish:
+    # trial jobs, and the table or statistics job of an experiment whose chunks had all
+    # finished (the giant swing's, whose four chunks are fast, can be the one killed).
     incomplete, dry_output = incomplete_files(workdir)
     outputs = (".parquet", ".yaml", MOTION)
-    assert incomplete <= {p.with_suffix(s) for p in every for s in outputs}
+    planned = {p.with_suffix(s) for p in every for s in outputs} | downstream_outputs()
+    assert incomplete <= planned, sorted(incomplete - planned)
     # SIGKILL left Snakemake's lock on the directory: a plain rerun would stop at it.
     assert any((workdir / ".snakemake/locks").iterdir())
     run_snakemake(workdir, "--unlock", *SMOKE)
