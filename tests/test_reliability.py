@@ -257,9 +257,9 @@ def interrupt_when(
     time.sleep(settle)  # let Snakemake record the job that made ``ready`` true
     os.killpg(process.pid, sig)
     process.wait(timeout=60)
-    # SIGKILL always shows in the status; after SIGINT Snakemake has been seen to exit 0
-    # under load (the make-test run of the sixth session): the callers check that the run
-    # stopped mid-way by its chunks, which is what matters
+    # SIGKILL always shows in the status; after SIGINT Snakemake can exit 0 under load
+    # (seen in make test): the callers check that the run stopped mid-way by its chunks,
+    # which is what matters
     assert process.returncode != 0 or sig == signal.SIGINT
 
 
