@@ -55,6 +55,10 @@ pytestmark = pytest.mark.slow
 EXPERIMENTS = ("bandit", "swing")
 SMOKE = ("--config", "scale=smoke")  # last: --config takes every argument after it
 STATS_TARGETS = tuple(f"results/stats/{e}/tests.csv" for e in EXPERIMENTS)
+# what the table and statistics jobs of an experiment write (workflow/rules/)
+TABLE = "results/tables/{experiment}.parquet"
+CONDITIONS = "results/tables/{experiment}.conditions.yaml"
+STATS = ("curves.csv", "final.csv", "tests.csv", "trials.csv")
 RUN_CONFIG = "results/run/config.yaml"  # the effective config, which the report hashes
 REPORT = "paper/build/report.html"
 TRIAL = "results/trials/{experiment}/{problem}/{condition}/{chunk}.parquet"
@@ -177,14 +181,14 @@ def read_sorted(path: Path) -> pd.DataFrame:
 def assert_same_results(a: Path, b: Path) -> None:
     """Assert that two workdirs hold identical tables and statistics (module docstring)."""
     for experiment in EXPERIMENTS:
-        table = f"results/tables/{experiment}.parquet"
+        table = TABLE.format(experiment=experiment)
         pd.testing.assert_frame_equal(
             read_sorted(a / table), read_sorted(b / table), check_exact=True, obj=table
         )
-        conditions = f"results/tables/{experiment}.conditions.yaml"
+        conditions = CONDITIONS.format(experiment=experiment)
         assert (a / conditions).read_bytes() == (b / conditions).read_bytes(), conditions
         stats = sorted(p.name for p in (a / "results/stats" / experiment).glob("*.csv"))
-        assert stats == ["curves.csv", "final.csv", "tests.csv", "trials.csv"]
+        assert stats == list(STATS)
         for name in stats:
             path = f"results/stats/{experiment}/{name}"
             assert (a / path).read_bytes() == (b / path).read_bytes(), f"{path} differs"
@@ -216,7 +220,7 @@ def test_chunk_size_and_batching_do_not_change_results(clean, chunked):
 
 def test_parquet_files_are_byte_identical_across_runs(clean, repeat, serial, chunked):
     for experiment in EXPERIMENTS:
-        path = f"results/tables/{experiment}.parquet"
+        path = TABLE.format(experiment=experiment)
         reference = (clean / path).read_bytes()
         for other in (repeat, serial, chunked):
             assert (other / path).read_bytes() == reference, f"{other.name}: {path}"
@@ -283,14 +287,13 @@ def incomplete_files(workdir: Path) -> tuple[set[Path], str]:
 
 def downstream_outputs() -> set[Path]:
     """Return the outputs of the table and statistics jobs up to ``STATS_TARGETS``."""
-    stats = ("curves.csv", "final.csv", "tests.csv", "trials.csv")
     return {
         Path(path)
         for e in EXPERIMENTS
         for path in (
-            f"results/tables/{e}.parquet",
-            f"results/tables/{e}.conditions.yaml",
-            *(f"results/stats/{e}/{name}" for name in stats),
+            TABLE.format(experiment=e),
+            CONDITIONS.format(experiment=e),
+            *(f"results/stats/{e}/{name}" for name in STATS),
         )
     }
 

@@ -163,17 +163,13 @@ def effects(
     out["p_holm"] = family["p_value"].transform(holm)
     out["holm_family"] = "problem"
     out["tests"] = family["p_value"].transform("size").astype(int)
-    out["power"] = [
-        paired_power(int(n), effect, ALPHA, int(m))
-        for n, m in zip(out["n"], out["tests"], strict=True)
-    ]
+    # each row's design: its paired trials and the tests of its Holm family
+    design = [(int(n), int(m)) for n, m in zip(out["n"], out["tests"], strict=True)]
+    out["power"] = [paired_power(n, effect, ALPHA, m) for n, m in design]
     out["power_effect"] = effect
     # the largest chance, whatever the true effect, that a row of this size and family ends
     # neither detected nor excluded (lsq.analysis.power: what a power.inconclusive bounds)
-    out["inconclusive_chance"] = [
-        inconclusive_chance(int(n), effect, ALPHA, int(m))
-        for n, m in zip(out["n"], out["tests"], strict=True)
-    ]
+    out["inconclusive_chance"] = [inconclusive_chance(n, effect, ALPHA, m) for n, m in design]
     # the equivalence test alone; the rules read it only where no difference is significant
     out["equivalent"] = equivalent(out["diff_mean"], out["diff_sd"], out["n"], out["tests"], effect)
     better = np.where(out["lower_is_better"], out["diff_mean"] < 0, out["diff_mean"] > 0)
@@ -297,11 +293,7 @@ def claim_counts(robust: pd.DataFrame, judge: str) -> dict | None:
     table = specifications(robust, judge)
     outcome = table["outcome"]
     counted = table[outcome != BASELINE_STILL]
-    chance = (
-        robust.loc[robust["baseline_learns"].astype(bool), "inconclusive_chance"]
-        if "inconclusive_chance" in robust
-        else pd.Series(dtype=float)
-    )
+    chance = robust.loc[robust["baseline_learns"].astype(bool), "inconclusive_chance"]
     return {
         "holds": int((outcome == HOLDS).sum()),
         "specifications": len(counted),
