@@ -691,9 +691,8 @@ experiments:
       smoke: {trials: 4, chunk: 4, trial: [task.episodes=4, task.episode_steps=100], stack: true}
       quick: {trials: 4, chunk: 4, trial: [task.episodes=10], stack: true}
       # not at paper scale: a worked example runs there only if the budget allows it, and
-      # the paper scale's margin (3,305 s of job CPU of its 5,400 on the fastest day
-      # measured, about 4,600 s at a slower day's speed and over 5,400 at the slowest's:
-      # docs/performance.md) is not assured; quick scale shows it
+      # the paper scale's margin is not assured on every day (docs/performance.md); quick
+      # scale shows it
       paper: null
 
   dm_pendulum:
@@ -717,9 +716,8 @@ experiments:
       smoke: {trials: 2, chunk: 2, trial: [task.episodes=3, task.episode_steps=100], stack: true}
       quick: {trials: 2, chunk: 2, trial: [task.episodes=3], stack: true}
       # not at paper scale: a worked example runs there only if the budget allows it, and
-      # the paper scale's margin (about 800 s of job CPU at a slower day's speed, none at
-      # the slowest's: docs/performance.md) is not assured for 20 trials x 50 episodes,
-      # stacked: 331-363 s of CPU, 1.2 GiB (docs/dm_suite.md)
+      # the paper scale's margin is not assured on every day (docs/performance.md) for
+      # 20 trials x 50 episodes, stacked: 331-363 s of CPU, 1.2 GiB (docs/dm_suite.md)
       paper: null
 
 # The paper's claims (docs/methods.md section 4) and the experiments that judge them: the
